@@ -1,0 +1,129 @@
+"""Every parameter of the navigator and the simulated robot, in one frozen object.
+
+The values here are the defaults of ``SPEC.md``; a named configuration
+(``default``, ``paper-literal``, ``noisy``, ...) is a YAML file under
+``fuzzynav/data/configs`` that overrides some of them. Units are given per
+field: lengths in the paper's *units*, times in seconds, angles in degrees
+unless a name says otherwise.
+"""
+
+from __future__ import annotations
+
+import math
+
+from pydantic import BaseModel, ConfigDict, Field, field_validator
+
+
+class _Frozen(BaseModel):
+    model_config = ConfigDict(extra="forbid", frozen=True, allow_inf_nan=False)
+
+
+class RobotParams(_Frozen):
+    """The simulated differential-drive robot (SPEC §2)."""
+
+    v_max: float = Field(4.0, gt=0, description="wheel speed limit [units/s]")
+    wheel_base: float = Field(8.0, gt=0, description="wheel separation L [units]")
+    axle_offset: float = Field(
+        0.0, ge=0, description="d: body centre P_R lies d ahead of the axle centre P_W [units]"
+    )
+    accel_max: float = Field(
+        8.0,
+        gt=0,
+        allow_inf_nan=True,
+        description="wheel acceleration limit [units/s^2]; .inf gives the unlimited model",
+    )
+    encoder_noise: float = Field(
+        0.0,
+        ge=0,
+        description="encoder error: std of the relative wheel-speed error per tick "
+        "(0.02 = 2 %); 0 makes odometry exact",
+    )
+
+    @field_validator("accel_max")
+    @classmethod
+    def _not_nan(cls, v: float) -> float:
+        if math.isnan(v):
+            raise ValueError("must be a number, not NaN")
+        return v
+
+
+class SensorParams(_Frozen):
+    """The 16 proximity sensors (SPEC §3)."""
+
+    range: float = Field(30.0, gt=0, description="rho: sensing range [units]; no echo reads rho")
+    beam_half_angle: float = Field(
+        11.25, ge=0, le=90, description="beta: half-angle of each beam [deg]; 0 is a thin ray"
+    )
+    noise: float = Field(0.0, ge=0, description="std of additive Gaussian reading noise [units]")
+    dropout: float = Field(
+        0.0, ge=0, lt=1, description="probability that a reading returns no echo"
+    )
+
+
+class Remedies(_Frozen):
+    """Additions beyond the paper (SPEC §11). Each is off in ``paper-literal``.
+
+    Each remedy is documented in ``docs/deviations.md`` with measurements of the
+    three paper scenarios with and without it.
+    """
+
+    oa_hold: float = Field(
+        0.0,
+        ge=0,
+        description="hysteresis: once OA has fired, keep using OA-FLC with the last danger "
+        "input for this long after the danger condition clears [s]; 0 = off",
+    )
+    danger_memory: float = Field(
+        0.0,
+        ge=0,
+        description="filter on R: the danger coefficient used is the minimum over the last "
+        "this-many seconds of readings (per sensor) [s]; 0 = off (one-tick eq. 4)",
+    )
+    stop_distance: float = Field(
+        0.0,
+        ge=0,
+        description="last resort: if a body is closer than this in the front half "
+        "(|bearing| <= 67.5 deg) and the command would drive forward, stop the "
+        "forward motion [units]; 0 = off",
+    )
+
+
+class NavigatorParams(_Frozen):
+    """The paper's navigation loop (SPEC §4, §6, §7)."""
+
+    D_safe: float = Field(15.0, gt=0, description="distance threshold for danger [units]")
+    T_safe: float = Field(6.0, gt=0, description="time-to-collision threshold for danger [s]")
+    R_medium: float = Field(
+        1.0, gt=0, description='the "medium" danger coefficient below which §4 applies [s]'
+    )
+    closing_speed_eps: float = Field(
+        1e-6, ge=0, description="epsilon: closing speeds at or below this give R = inf [units/s]"
+    )
+    static_speed: float = Field(
+        0.5,
+        ge=0,
+        description="below this estimated body speed the body counts as static and phi = Phi "
+        "(SPEC §6) [units/s]",
+    )
+    goal_tolerance: float = Field(1.0, gt=0, description="arrival radius [units]")
+    oa_flc: str = Field("oa_flc", description="built-in name or YAML path of the OA-FLC")
+    to_flc: str = Field("to_flc", description="built-in name or YAML path of the TO-FLC")
+    remedies: Remedies = Remedies()
+
+
+class Config(_Frozen):
+    """Everything a run needs besides the scenario.
+
+    Examples
+    --------
+    >>> cfg = Config()
+    >>> cfg.dt, cfg.robot.v_max, cfg.navigator.D_safe
+    (0.1, 4.0, 15.0)
+    """
+
+    name: str = "custom"
+    description: str = ""
+    dt: float = Field(0.1, gt=0, description="control period = sensor period [s]")
+    robot: RobotParams = RobotParams()
+    sensors: SensorParams = SensorParams()
+    navigator: NavigatorParams = NavigatorParams()

@@ -1,0 +1,115 @@
+"""The result of a run: stacked per-tick, per-robot arrays and the run's events.
+
+Row ``k`` of every per-tick array describes time ``t[k] = k * dt``: the state at
+that instant, what the robot sensed then, and the command it applied over
+``[t[k], t[k] + dt)``. The last row is the final state (its command is zero).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from typing import TYPE_CHECKING, Any
+
+import numpy as np
+from numpy.typing import NDArray
+
+if TYPE_CHECKING:
+    import pandas as pd
+
+    from fuzzynav.config import Config
+    from fuzzynav.scenario import Scenario
+
+#: Branch codes stored in :attr:`Trajectory.branch`, in code order (SPEC §7).
+BRANCHES: tuple[str, ...] = ("TO", "OA", "OA+special", "arrived", "collided")
+TO, OA, OA_SPECIAL, ARRIVED, COLLIDED = range(len(BRANCHES))
+
+#: Names of the special situations stored in :attr:`Trajectory.special` (0 = none).
+SPECIAL_SITUATIONS: tuple[str, ...] = ("none", "ahead", "right", "left", "astern")
+
+
+@dataclass(frozen=True)
+class Event:
+    """Something that happened to one robot at one time.
+
+    ``kind`` is ``"arrived"`` or ``"collision"``; for a collision ``other`` names
+    the body hit and ``other_kind`` is ``"robot"``, ``"static"``, ``"moving"`` or
+    ``"wall"``.
+    """
+
+    time: float
+    robot: str
+    kind: str
+    other: str = ""
+    other_kind: str = ""
+
+
+@dataclass(frozen=True)
+class Trajectory:
+    """Everything a run produced.
+
+    Shapes use T = number of logged rows, N = robots, M = moving obstacles.
+
+    Attributes
+    ----------
+    t : (T,) [s]
+    pose : (T, N, 3) true axle-centre pose [x, y units; theta rad, world frame]
+    odom : (T, N, 3) the robot's dead-reckoning estimate of ``pose``
+    wheels : (T, N, 2) applied wheel speeds [v_L, v_R, units/s]
+    command : (T, N, 2) controller outputs [v_L, v_R, fractions of v_max in [-1, 1]]
+    readings : (T, N, 16) sensor readings [units, from the robot's surface; range = no echo]
+    R : (T, N) danger coefficient [s]; inf when nothing approaches
+    Phi : (T, N) bearing of the sensor attaining R [deg, robot frame, + left]
+    phi : (T, N) estimated direction of the coming risk [deg, robot frame] (nan when unused)
+    Psi : (T, N) heading error theta_hat - psi_t [deg, wrapped to [-180, 180)]
+    D : (T, N) odometry distance to target [robot radii]
+    branch : (T, N) int8 codes into :data:`BRANCHES`
+    special : (T, N) int8 codes into :data:`SPECIAL_SITUATIONS`
+    obstacles : (T, M, 2) moving-obstacle centres [units, world frame]
+    """
+
+    scenario: Scenario
+    config: Config
+    seed: int
+    robot_names: tuple[str, ...]
+    obstacle_names: tuple[str, ...]
+    t: NDArray[np.float64]
+    pose: NDArray[np.float64]
+    odom: NDArray[np.float64]
+    wheels: NDArray[np.float64]
+    command: NDArray[np.float64]
+    readings: NDArray[np.float64]
+    R: NDArray[np.float64]
+    Phi: NDArray[np.float64]
+    phi: NDArray[np.float64]
+    Psi: NDArray[np.float64]
+    D: NDArray[np.float64]
+    branch: NDArray[np.int8]
+    special: NDArray[np.int8]
+    obstacles: NDArray[np.float64]
+    events: tuple[Event, ...] = field(default=())
+
+    @property
+    def n_robots(self) -> int:
+        return len(self.robot_names)
+
+    @property
+    def dt(self) -> float:
+        return self.config.dt
+
+    def metrics(self) -> dict[str, Any]:
+        """Per-robot outcomes and metrics (SPEC §10); see :func:`fuzzynav.metrics.summarize`."""
+        from fuzzynav.metrics import summarize
+
+        return summarize(self)
+
+    def to_frame(self) -> pd.DataFrame:
+        """The per-tick log as a long pandas DataFrame (one row per tick and robot)."""
+        from fuzzynav.io import trajectory_table
+
+        return trajectory_table(self).to_pandas()
+
+    def plot(self, **kwargs: Any) -> Any:
+        """Draw the path graph (Figs. 7/9/11); see :func:`fuzzynav.plot.run.path_graph`."""
+        from fuzzynav.plot.run import path_graph
+
+        return path_graph(self, **kwargs)
