@@ -65,6 +65,8 @@ class Trajectory:
     branch : (T, N) int8 codes into :data:`BRANCHES`
     special : (T, N) int8 codes into :data:`SPECIAL_SITUATIONS`
     obstacles : (T, M, 2) moving-obstacle centres [units, world frame]
+    clearance : (T, N) true surface distance to the nearest other body [units]
+        (negative = overlap)
     """
 
     scenario: Scenario
@@ -86,6 +88,7 @@ class Trajectory:
     branch: NDArray[np.int8]
     special: NDArray[np.int8]
     obstacles: NDArray[np.float64]
+    clearance: NDArray[np.float64]
     events: tuple[Event, ...] = field(default=())
 
     @property
