@@ -9,22 +9,58 @@ counter-clockwise from +x.
 from __future__ import annotations
 
 import math
-from typing import Annotated
+from collections.abc import Iterator
+from typing import Annotated, Any
 
 from pydantic import (
-    AfterValidator,
     BaseModel,
+    BeforeValidator,
     ConfigDict,
     Field,
     model_validator,
 )
+from pydantic_core import PydanticCustomError
+
+from fuzzynav.errors import FieldError
+
+__all__ = [
+    "ArenaSpec",
+    "Count",
+    "MovingObstacleSpec",
+    "Number",
+    "Point",
+    "RobotSpec",
+    "Scenario",
+    "StaticObstacleSpec",
+    "WallSpec",
+    "point_segment_distance",
+]
 
 
-def _finite_point(p: tuple[float, float]) -> tuple[float, float]:
-    return p
+def _not_bool_float(value: Any) -> Any:
+    # pydantic's lax mode reads true/false as 1.0/0.0; in YAML that is always a mistake.
+    if isinstance(value, bool):
+        raise PydanticCustomError("float_type", "Input should be a valid number")
+    return value
 
 
-Point = Annotated[tuple[float, float], AfterValidator(_finite_point)]
+def _not_bool_int(value: Any) -> Any:
+    if isinstance(value, bool):
+        raise PydanticCustomError("int_type", "Input should be a valid integer")
+    return value
+
+
+Number = Annotated[float, BeforeValidator(_not_bool_float)]
+"""A finite real number (``true``/``false`` are refused; NaN and infinity by the models)."""
+
+Point = tuple[Number, Number]
+"""A point ``(x, y)`` [units, world frame]; YAML writes it as ``[x, y]``."""
+
+
+Count = Annotated[int, BeforeValidator(_not_bool_int)]
+"""A whole number (``true``/``false`` are refused)."""
+
+Name = Annotated[str, Field(min_length=1)]
 
 
 class _Frozen(BaseModel):
@@ -34,15 +70,15 @@ class _Frozen(BaseModel):
 class RobotSpec(_Frozen):
     """One robot: a disk of ``radius`` starting at ``start`` and driving to ``target``."""
 
-    name: str
+    name: Name
     start: Point = Field(description="initial centre [units, world frame]")
     target: Point = Field(description="goal position [units, world frame]")
-    heading: float | None = Field(
+    heading: Number | None = Field(
         None,
         description="initial heading [deg, CCW from +x]; default: towards the target "
         '(the paper: "the robot will move ahead with the direction towards the target")',
     )
-    radius: float = Field(4.0, gt=0, description="body radius r [units]")
+    radius: Number = Field(4.0, gt=0, description="body radius r [units]")
 
     @property
     def initial_heading_rad(self) -> float:
@@ -55,9 +91,9 @@ class RobotSpec(_Frozen):
 class StaticObstacleSpec(_Frozen):
     """A static disk obstacle."""
 
-    name: str
+    name: Name
     center: Point = Field(description="centre [units, world frame]")
-    radius: float = Field(gt=0, description="radius [units]")
+    radius: Number = Field(gt=0, description="radius [units]")
 
 
 class MovingObstacleSpec(_Frozen):
@@ -69,27 +105,34 @@ class MovingObstacleSpec(_Frozen):
     value for all segments. The obstacle starts at the first vertex.
     """
 
-    name: str
-    radius: float = Field(gt=0, description="radius [units]")
+    name: Name
+    radius: Number = Field(gt=0, description="radius [units]")
     vertices: list[Point] = Field(min_length=2, description="polyline vertices [units]")
-    speeds: list[Annotated[float, Field(gt=0)]] = Field(
+    speeds: list[Annotated[Number, Field(gt=0)]] = Field(
         min_length=1, description="speed per segment [multiples of v_max]"
     )
 
     @property
     def n_segments(self) -> int:
+        """Number of segments of the closed path (2 for two vertices, else one per vertex)."""
         return 2 if len(self.vertices) == 2 else len(self.vertices)
 
     @model_validator(mode="after")
     def _check_speeds(self) -> MovingObstacleSpec:
         if len(self.speeds) not in (1, self.n_segments):
-            raise ValueError(
-                f"speeds: needs 1 value or one per segment ({self.n_segments}), "
-                f"got {len(self.speeds)}"
+            raise FieldError(
+                "speeds",
+                f"needs 1 value or one per segment ({self.n_segments} for "
+                f"{len(self.vertices)} vertices), got {len(self.speeds)}",
             )
-        for a, b in zip(self.vertices, self.vertices[1:], strict=False):
-            if a == b:
-                raise ValueError("vertices: two consecutive vertices are equal")
+        n = len(self.vertices)
+        closing = [(n - 1, 0)] if n > 2 else []
+        for i, j in [(k, k + 1) for k in range(n - 1)] + closing:
+            if self.vertices[i] == self.vertices[j]:
+                raise FieldError(
+                    f"vertices[{j}]",
+                    f"equals vertices[{i}] {list(self.vertices[i])}: a segment of zero length",
+                )
         return self
 
     def segment_speeds(self) -> list[float]:
@@ -103,20 +146,33 @@ class WallSpec(_Frozen):
     """A wall: a line segment from ``a`` to ``b`` (zero thickness)."""
 
     name: str = ""
-    a: Point
-    b: Point
+    a: Point = Field(description="one end [units, world frame]")
+    b: Point = Field(description="the other end [units, world frame]")
+
+    @model_validator(mode="after")
+    def _check_length(self) -> WallSpec:
+        if self.a == self.b:
+            raise FieldError("b", f"equals a {list(self.a)}: a wall of zero length")
+        return self
 
 
 class ArenaSpec(_Frozen):
     """The plane the robots move in. ``walls: true`` adds its four sides as walls."""
 
-    width: float = Field(100.0, gt=0)
-    height: float = Field(100.0, gt=0)
-    walls: bool = False
+    width: Number = Field(100.0, gt=0, description="extent along x, from x = 0 [units]")
+    height: Number = Field(100.0, gt=0, description="extent along y, from y = 0 [units]")
+    walls: bool = Field(False, description="true: the four sides are walls")
 
 
 class Scenario(_Frozen):
     """A complete, validated scenario.
+
+    Besides each field's own checks, the layout is checked as a whole: names are
+    unique; no robot starts overlapping a static obstacle, a wall, the starting
+    position of a moving obstacle or another robot; no target is unreachable
+    because the robot's disk at the target would overlap a static obstacle or a
+    wall. Robots may start or end outside the arena (the paper's robots start on
+    its corners).
 
     Examples
     --------
@@ -125,15 +181,15 @@ class Scenario(_Frozen):
     0.0
     """
 
-    name: str
+    name: Name
     description: str = ""
     reconstructed: bool = Field(
         False,
         description="true when (part of) the layout is a reconstruction, not given by the paper",
     )
     arena: ArenaSpec = ArenaSpec()
-    time_limit: float = Field(150.0, gt=0, description="simulated time limit [s]")
-    seed: int = Field(0, ge=0, description="default seed of the run's random streams")
+    time_limit: Number = Field(150.0, gt=0, description="simulated time limit [s]")
+    seed: Count = Field(0, ge=0, description="default seed of the run's random streams")
     robots: list[RobotSpec] = Field(min_length=1)
     static_obstacles: list[StaticObstacleSpec] = []
     moving_obstacles: list[MovingObstacleSpec] = []
@@ -148,3 +204,114 @@ class Scenario(_Frozen):
             for i, name in enumerate(["south", "east", "north", "west"]):
                 out.append(WallSpec(name=f"arena-{name}", a=corners[i], b=corners[(i + 1) % 4]))
         return out
+
+    # -- layout validation -------------------------------------------------------------
+
+    def _named_bodies(self) -> Iterator[tuple[str, str]]:
+        """``(field path, name)`` of every named body, in document order."""
+        for group in ("robots", "static_obstacles", "moving_obstacles", "walls"):
+            for i, body in enumerate(getattr(self, group)):
+                if body.name:
+                    yield f"{group}[{i}].name", body.name
+
+    def _wall_paths(self) -> list[tuple[str, WallSpec]]:
+        out = [(f"walls[{i}]", w) for i, w in enumerate(self.walls)]
+        n = len(self.walls)
+        out += [("arena.walls", w) for w in self.all_walls()[n:]]
+        return out
+
+    @model_validator(mode="after")
+    def _check_layout(self) -> Scenario:
+        seen: dict[str, str] = {}
+        for path, name in self._named_bodies():
+            if name in seen:
+                raise FieldError(path, f"duplicate name '{name}' (also {seen[name]})")
+            seen[name] = path
+
+        walls = self._wall_paths()
+        for i, robot in enumerate(self.robots):
+            r = robot.radius
+            where = f"robots[{i}].start"
+            for obs in self.static_obstacles:
+                d = math.dist(robot.start, obs.center)
+                if d < r + obs.radius:
+                    raise FieldError(
+                        where,
+                        f"robot '{robot.name}' starts overlapping static obstacle "
+                        f"'{obs.name}' (centres {_num(d)} apart, radii sum to "
+                        f"{_num(r + obs.radius)})",
+                    )
+            for mob in self.moving_obstacles:
+                d = math.dist(robot.start, mob.vertices[0])
+                if d < r + mob.radius:
+                    raise FieldError(
+                        where,
+                        f"robot '{robot.name}' starts overlapping moving obstacle "
+                        f"'{mob.name}' at its first vertex (centres {_num(d)} apart, radii "
+                        f"sum to {_num(r + mob.radius)})",
+                    )
+            for wall_path, wall in walls:
+                d = point_segment_distance(robot.start, wall.a, wall.b)
+                if d < r:
+                    raise FieldError(
+                        where,
+                        f"robot '{robot.name}' starts overlapping wall "
+                        f"{_wall_label(wall, wall_path)} (distance {_num(d)} < radius {_num(r)})",
+                    )
+            for j, other in enumerate(self.robots[:i]):
+                d = math.dist(robot.start, other.start)
+                if d < r + other.radius:
+                    raise FieldError(
+                        where,
+                        f"robot '{robot.name}' starts overlapping robot '{other.name}' "
+                        f"(robots[{j}]; centres {_num(d)} apart, radii sum to "
+                        f"{_num(r + other.radius)})",
+                    )
+
+            where = f"robots[{i}].target"
+            for obs in self.static_obstacles:
+                d = math.dist(robot.target, obs.center)
+                if d < r + obs.radius:
+                    raise FieldError(
+                        where,
+                        f"unreachable: robot '{robot.name}' at its target would overlap "
+                        f"static obstacle '{obs.name}' (centres {_num(d)} apart, radii sum "
+                        f"to {_num(r + obs.radius)})",
+                    )
+            for wall_path, wall in walls:
+                d = point_segment_distance(robot.target, wall.a, wall.b)
+                if d < r:
+                    raise FieldError(
+                        where,
+                        f"unreachable: robot '{robot.name}' at its target would overlap wall "
+                        f"{_wall_label(wall, wall_path)} (distance {_num(d)} < radius {_num(r)})",
+                    )
+        return self
+
+
+def point_segment_distance(
+    p: tuple[float, float], a: tuple[float, float], b: tuple[float, float]
+) -> float:
+    """Distance from point ``p`` to the segment ``a``–``b`` [units].
+
+    Examples
+    --------
+    >>> point_segment_distance((0, 1), (-1, 0), (1, 0))
+    1.0
+    >>> point_segment_distance((3, 4), (0, 0), (0, 0))
+    5.0
+    """
+    dx, dy = b[0] - a[0], b[1] - a[1]
+    length2 = dx * dx + dy * dy
+    t = 0.0
+    if length2 > 0:
+        t = max(0.0, min(1.0, ((p[0] - a[0]) * dx + (p[1] - a[1]) * dy) / length2))
+    return math.hypot(p[0] - a[0] - t * dx, p[1] - a[1] - t * dy)
+
+
+def _num(x: float) -> str:
+    return f"{x:.3g}"
+
+
+def _wall_label(wall: WallSpec, path: str) -> str:
+    return f"'{wall.name}'" if wall.name else path

@@ -107,7 +107,7 @@ class Trajectory:
 
     def to_frame(self) -> pd.DataFrame:
         """The per-tick log as a long pandas DataFrame (one row per tick and robot)."""
-        from fuzzynav.io import trajectory_table
+        from fuzzynav.runlog import trajectory_table
 
         return trajectory_table(self).to_pandas()
 

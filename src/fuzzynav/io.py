@@ -1,0 +1,432 @@
+"""The edge of the package: scenarios and configurations in and out as YAML.
+
+Everything read from outside is validated here, once, into frozen
+:class:`~fuzzynav.scenario.Scenario` and :class:`~fuzzynav.config.Config` objects;
+after that nothing reads raw dicts. Every failure (a missing or unreadable
+file, a YAML syntax error, a top level that is not a mapping, an unknown key, a
+bad value, an impossible layout) raises :class:`~fuzzynav.errors.InputError`,
+whose message is one line ``FILE: FIELD: REASON``.
+
+Names without a path separator or ``.yaml`` suffix are looked up among the
+built-ins first (``fuzzynav/data/scenarios/NAME.yaml``,
+``fuzzynav/data/configs/NAME.yaml``); write ``./NAME`` to force a file.
+
+Examples
+--------
+>>> s = load_scenario("paper-no-obstacles")
+>>> [r.name for r in s.robots]
+['R1', 'R2', 'R3']
+>>> scenario_from_dict(parse_yaml(dump_scenario(s))) == s
+True
+"""
+
+from __future__ import annotations
+
+import os
+from importlib import resources
+from importlib.resources.abc import Traversable
+from pathlib import Path
+from typing import Any, TypeVar
+
+import yaml
+from pydantic import BaseModel, ValidationError
+
+from fuzzynav.config import Config
+from fuzzynav.errors import InputError, did_you_mean, from_validation_error, show
+from fuzzynav.scenario import Scenario
+
+__all__ = [
+    "builtin_configs",
+    "builtin_scenarios",
+    "config_from_dict",
+    "dump_config",
+    "dump_scenario",
+    "load_config",
+    "load_scenario",
+    "parse_yaml",
+    "save_config",
+    "save_scenario",
+    "scenario_from_dict",
+]
+
+_M = TypeVar("_M", bound=BaseModel)
+
+_DEFAULT_CONFIG_DESCRIPTION = "the defaults of SPEC.md"
+
+
+# -- YAML --------------------------------------------------------------------------------
+
+
+class _Loader(yaml.SafeLoader):
+    """Safe YAML loader that refuses duplicate keys in a mapping."""
+
+
+def _construct_mapping(loader: _Loader, node: yaml.MappingNode) -> dict[Any, Any]:
+    loader.flatten_mapping(node)
+    out: dict[Any, Any] = {}
+    for key_node, value_node in node.value:
+        key = loader.construct_object(key_node, deep=True)
+        try:
+            duplicate = key in out
+        except TypeError:
+            raise yaml.constructor.ConstructorError(
+                None, None, f"unhashable key {show(key)}", key_node.start_mark
+            ) from None
+        if duplicate:
+            raise yaml.constructor.ConstructorError(
+                None, None, f"duplicate key '{key}'", key_node.start_mark
+            )
+        out[key] = loader.construct_object(value_node, deep=True)
+    return out
+
+
+_Loader.add_constructor(yaml.resolver.BaseResolver.DEFAULT_MAPPING_TAG, _construct_mapping)
+
+
+class _Dumper(yaml.SafeDumper):
+    """Safe YAML dumper: points and short number lists inline, long text as blocks."""
+
+
+def _represent_list(dumper: _Dumper, data: list[Any]) -> yaml.Node:
+    flat = all(isinstance(x, int | float | str | bool) or x is None for x in data)
+    nested_points = all(
+        isinstance(x, list) and all(isinstance(y, int | float) for y in x) for x in data
+    )
+    flow = bool(data) and (flat or nested_points)
+    return dumper.represent_sequence("tag:yaml.org,2002:seq", data, flow_style=flow)
+
+
+def _represent_str(dumper: _Dumper, data: str) -> yaml.Node:
+    style = "|" if "\n" in data else None
+    return dumper.represent_scalar("tag:yaml.org,2002:str", data, style=style)
+
+
+_Dumper.add_representer(list, _represent_list)
+_Dumper.add_representer(str, _represent_str)
+
+
+def parse_yaml(text: str, file: str | None = None) -> dict[str, Any]:
+    """Parse YAML text whose top level must be a mapping.
+
+    Parameters
+    ----------
+    text
+        The YAML document.
+    file
+        Where it came from, for error messages.
+
+    Returns
+    -------
+    dict
+        The top-level mapping.
+
+    Raises
+    ------
+    InputError
+        On a syntax error (with line and column), a duplicate key, or a top level
+        that is not a mapping.
+
+    Examples
+    --------
+    >>> parse_yaml("a: 1")
+    {'a': 1}
+    >>> try:
+    ...     parse_yaml("a: [1, 2", "x.yaml")
+    ... except InputError as err:
+    ...     print(err)
+    x.yaml: YAML syntax error at line 1, column 9: expected ',' or ']', but got '<stream end>'
+    """
+    try:
+        data = yaml.load(text, Loader=_Loader)  # _Loader is a SafeLoader
+    except yaml.MarkedYAMLError as exc:
+        mark = exc.problem_mark or exc.context_mark
+        where = f" at line {mark.line + 1}, column {mark.column + 1}" if mark else ""
+        problem = exc.problem or exc.context or "invalid YAML"
+        raise InputError(file, "", f"YAML syntax error{where}: {problem}") from None
+    except yaml.YAMLError as exc:
+        raise InputError(file, "", f"YAML syntax error: {exc}") from None
+    if data is None:
+        raise InputError(file, "", "the file is empty; expected a mapping of keys to values")
+    if not isinstance(data, dict):
+        kind = "a list" if isinstance(data, list) else show(data)
+        raise InputError(file, "", f"the top level must be a mapping of keys to values, got {kind}")
+    return data
+
+
+# -- built-ins and files -------------------------------------------------------------------
+
+
+def _data_dir(kind: str) -> Traversable:
+    return resources.files("fuzzynav") / "data" / kind
+
+
+def _builtin_files(kind: str) -> dict[str, Traversable]:
+    folder = _data_dir(kind)
+    if not folder.is_dir():
+        return {}
+    found = {
+        entry.name.removesuffix(".yaml"): entry
+        for entry in folder.iterdir()
+        if entry.name.endswith(".yaml") and entry.is_file()
+    }
+    return dict(sorted(found.items()))
+
+
+def _read(name_or_path: str | os.PathLike[str], kind: str) -> tuple[str, str, str]:
+    """``(display name, stem, text)`` of a built-in name or a file.
+
+    ``kind`` is ``"scenarios"`` or ``"configs"``.
+    """
+    builtins = _builtin_files(kind)
+    label = kind.removesuffix("s")
+    if not isinstance(name_or_path, os.PathLike) and str(name_or_path) in builtins:
+        name = str(name_or_path)
+        shown = f"fuzzynav/data/{kind}/{name}.yaml"
+        try:
+            return shown, name, builtins[name].read_text(encoding="utf-8")
+        except (OSError, UnicodeDecodeError) as exc:  # pragma: no cover - broken install
+            raise InputError(shown, "", f"cannot read built-in {label}: {exc}") from None
+
+    shown = os.fspath(name_or_path)
+    path = Path(shown)
+    looks_like_name = (
+        not isinstance(name_or_path, os.PathLike)
+        and not any(sep in shown for sep in ("/", "\\"))
+        and path.suffix.lower() not in (".yaml", ".yml")
+    )
+    if path.is_dir():
+        raise InputError(shown, "", "is a directory, not a YAML file")
+    if not path.exists():
+        if looks_like_name:
+            known = list(builtins) + (["default"] if kind == "configs" else [])
+            guess = did_you_mean(shown, known)
+            hint = (
+                f"did you mean '{guess}'?"
+                if guess
+                else "built-in names are: " + ", ".join(sorted(set(known)))
+            )
+            raise InputError(
+                shown, "", f"no built-in {label} of that name and no such file; {hint}"
+            )
+        raise InputError(shown, "", "file not found")
+    try:
+        text = path.read_text(encoding="utf-8")
+    except UnicodeDecodeError as exc:
+        raise InputError(shown, "", f"not UTF-8 text ({exc.reason} at byte {exc.start})") from None
+    except OSError as exc:
+        raise InputError(shown, "", f"cannot read the file: {exc.strerror or exc}") from None
+    return shown, path.stem, text
+
+
+def _validate(model: type[_M], data: Any, file: str | None) -> _M:
+    if not isinstance(data, dict):
+        raise InputError(
+            file, "", f"the top level must be a mapping of keys to values, got {show(data)}"
+        )
+    try:
+        return model.model_validate(data)
+    except ValidationError as exc:
+        raise from_validation_error(exc, model, file) from None
+
+
+def scenario_from_dict(data: dict[str, Any], file: str | None = None) -> Scenario:
+    """Validate a raw mapping (as parsed from YAML) into a :class:`Scenario`.
+
+    Parameters
+    ----------
+    data
+        The mapping.
+    file
+        Where it came from, for error messages.
+
+    Raises
+    ------
+    InputError
+        On any validation error, naming the field.
+
+    Examples
+    --------
+    >>> scenario_from_dict({"name": "x", "robots": [{"name": "R1", "start": [0, 0],
+    ...                     "target": [9, 9], "radus": 3}]}, "x.yaml")
+    Traceback (most recent call last):
+    ...
+    fuzzynav.errors.InputError: x.yaml: robots[0].radus: unknown key; did you mean 'radius'?
+    """
+    return _validate(Scenario, data, file)
+
+
+def config_from_dict(data: dict[str, Any], file: str | None = None) -> Config:
+    """Validate a raw mapping (as parsed from YAML) into a :class:`~fuzzynav.config.Config`.
+
+    Parameters
+    ----------
+    data
+        The mapping; missing keys take their defaults.
+    file
+        Where it came from, for error messages.
+
+    Raises
+    ------
+    InputError
+        On any validation error, naming the field.
+    """
+    return _validate(Config, data, file)
+
+
+def load_scenario(name_or_path: str | os.PathLike[str]) -> Scenario:
+    """Load and validate a scenario: a built-in name or a YAML file.
+
+    Parameters
+    ----------
+    name_or_path
+        A built-in name (see :func:`builtin_scenarios`), or the path of a YAML file.
+        A file without a ``name`` key takes its file name (without suffix).
+
+    Returns
+    -------
+    Scenario
+        The validated, frozen scenario.
+
+    Raises
+    ------
+    InputError
+        On any problem, naming the file, the field and the reason.
+
+    Examples
+    --------
+    >>> load_scenario("paper-dynamic").moving_obstacles[0].name
+    'M1'
+    >>> try:
+    ...     load_scenario("paper-dynamc")
+    ... except InputError as err:
+    ...     print(err.file, "|", err.reason)
+    paper-dynamc | no built-in scenario of that name and no such file; did you mean 'paper-dynamic'?
+    """
+    shown, stem, text = _read(name_or_path, "scenarios")
+    data = parse_yaml(text, shown)
+    data.setdefault("name", stem)
+    return scenario_from_dict(data, shown)
+
+
+def load_config(name_or_path: str | os.PathLike[str]) -> Config:
+    """Load and validate a configuration: a built-in name or a YAML file.
+
+    Keys a file leaves out take the defaults of :class:`~fuzzynav.config.Config`.
+    ``default`` always works: without a ``default.yaml`` it is ``Config(name="default")``.
+
+    Parameters
+    ----------
+    name_or_path
+        A built-in name (see :func:`builtin_configs`), or the path of a YAML file.
+        A file without a ``name`` key takes its file name (without suffix).
+
+    Returns
+    -------
+    Config
+        The validated, frozen configuration.
+
+    Raises
+    ------
+    InputError
+        On any problem, naming the file, the field and the reason.
+
+    Examples
+    --------
+    >>> load_config("default").dt
+    0.1
+    """
+    if (
+        not isinstance(name_or_path, os.PathLike)
+        and name_or_path == "default"
+        and "default" not in _builtin_files("configs")
+    ):
+        return Config(name="default")
+    shown, stem, text = _read(name_or_path, "configs")
+    data = parse_yaml(text, shown)
+    data.setdefault("name", stem)
+    return config_from_dict(data, shown)
+
+
+def _first_line(text: str) -> str:
+    for line in text.strip().splitlines():
+        if line.strip():
+            return line.strip()
+    return ""
+
+
+def builtin_scenarios() -> dict[str, str]:
+    """The built-in scenarios: name -> one-line description.
+
+    Examples
+    --------
+    >>> sorted(builtin_scenarios())
+    ['paper-dynamic', 'paper-no-obstacles', 'paper-static']
+    """
+    return {
+        name: _first_line(load_scenario(name).description) for name in _builtin_files("scenarios")
+    }
+
+
+def builtin_configs() -> dict[str, str]:
+    """The built-in configurations: name -> one-line description (always has ``default``).
+
+    Examples
+    --------
+    >>> "default" in builtin_configs()
+    True
+    """
+    out = {"default": _DEFAULT_CONFIG_DESCRIPTION}
+    for name in _builtin_files("configs"):
+        out[name] = _first_line(load_config(name).description) or out.get(name, "")
+    return dict(sorted(out.items()))
+
+
+# -- out -------------------------------------------------------------------------------------
+
+
+def _plain(value: Any) -> Any:
+    """Tuples to lists, recursively (YAML has no tuples; the models read lists back)."""
+    if isinstance(value, dict):
+        return {k: _plain(v) for k, v in value.items()}
+    if isinstance(value, list | tuple):
+        return [_plain(v) for v in value]
+    return value
+
+
+def _dump(model: BaseModel) -> str:
+    # mode="python" keeps an infinite float (e.g. accel_max: .inf); JSON mode would null it.
+    data = _plain(model.model_dump(mode="python"))
+    return yaml.dump(data, Dumper=_Dumper, sort_keys=False, allow_unicode=True, width=100, indent=2)
+
+
+def dump_scenario(scenario: Scenario) -> str:
+    """The scenario as YAML text (every field written); ``load`` gives it back equal.
+
+    Examples
+    --------
+    >>> s = load_scenario("paper-no-obstacles")
+    >>> scenario_from_dict(parse_yaml(dump_scenario(s))) == s
+    True
+    """
+    return _dump(scenario)
+
+
+def dump_config(config: Config) -> str:
+    """The configuration as YAML text (every field written); ``load`` gives it back equal.
+
+    Examples
+    --------
+    >>> config_from_dict(parse_yaml(dump_config(Config()))) == Config()
+    True
+    """
+    return _dump(config)
+
+
+def save_scenario(scenario: Scenario, path: str | os.PathLike[str]) -> None:
+    """Write :func:`dump_scenario` to ``path`` (UTF-8)."""
+    Path(path).write_text(dump_scenario(scenario), encoding="utf-8")
+
+
+def save_config(config: Config, path: str | os.PathLike[str]) -> None:
+    """Write :func:`dump_config` to ``path`` (UTF-8)."""
+    Path(path).write_text(dump_config(config), encoding="utf-8")
