@@ -1,0 +1,153 @@
+"""Reading and writing fuzzy systems as YAML (the only file I/O of :mod:`fuzzynav.fuzzy`).
+
+The format is the dictionary of :meth:`FuzzySystem.to_dict
+<fuzzynav.fuzzy.system.FuzzySystem.to_dict>`, written for people: terms as
+``NAME: [a, b, c]`` (triangle) or ``[a, b, c, d]`` (trapezoid), two-input rule tables as
+rows like the paper's, e.g. ``S: [PB, PB, NB, NB, NS, PB, PB, PS]`` under ``rows`` /
+``columns`` / ``header`` naming the inputs and the column terms. See
+``docs/controllers.md``.
+
+The paper's controllers ship with the package as ``oa_flc`` and ``to_flc``
+(``fuzzynav/data/controllers/*.yaml``).
+"""
+
+from __future__ import annotations
+
+import os
+from importlib import resources
+from pathlib import Path
+from typing import Any
+
+import yaml
+
+from fuzzynav.fuzzy.system import FuzzySystem
+
+__all__ = ["builtin_systems", "dump_system", "load_system", "parse_system", "save_system"]
+
+
+def builtin_systems() -> list[str]:
+    """Names of the packaged fuzzy systems (``["oa_flc", "to_flc"]``)."""
+    root = resources.files("fuzzynav") / "data" / "controllers"
+    return sorted(p.name[:-5] for p in root.iterdir() if p.name.endswith(".yaml"))
+
+
+def load_system(name_or_path: str | os.PathLike[str]) -> FuzzySystem:
+    """Load and validate a fuzzy system.
+
+    Parameters
+    ----------
+    name_or_path
+        A packaged name (``"oa_flc"``, ``"to_flc"``) or the path of a YAML file. A
+        string without a path separator or ``.yaml``/``.yml`` suffix is a packaged name.
+
+    Returns
+    -------
+    FuzzySystem
+
+    Raises
+    ------
+    ValueError
+        Unknown packaged name, invalid YAML, or an invalid definition; the message
+        starts with the file.
+    FileNotFoundError
+        A path that does not exist.
+
+    Examples
+    --------
+    >>> load_system("to_flc").input_names
+    ('D', 'Psi')
+    """
+    text, source = _read(name_or_path)
+    return parse_system(text, source)
+
+
+def parse_system(text: str, source: str = "<string>") -> FuzzySystem:
+    """Build a fuzzy system from YAML text (``source`` names it in error messages)."""
+    try:
+        data = yaml.safe_load(text)
+    except yaml.YAMLError as exc:
+        raise ValueError(f"{source}: invalid YAML: {' '.join(str(exc).split())}") from exc
+    try:
+        return FuzzySystem.from_dict(data)
+    except ValueError as exc:
+        raise ValueError(f"{source}: {exc}") from exc
+
+
+def dump_system(system: FuzzySystem) -> str:
+    """The YAML text of a system (what :func:`save_system` writes).
+
+    Lists of scalars (term parameters, table rows) are written inline, so a rule table
+    reads as rows like the paper's. Comments of a hand-written file are not preserved.
+    """
+    header = f"# fuzzy system {system.name!r} (fuzzynav); format: docs/controllers.md\n"
+    body = yaml.dump(
+        system.to_dict(),
+        Dumper=_Dumper,
+        sort_keys=False,
+        default_flow_style=False,
+        allow_unicode=True,
+        width=100,
+    )
+    return header + body
+
+
+def save_system(system: FuzzySystem, path: str | os.PathLike[str]) -> Path:
+    """Write ``system`` to ``path`` as YAML; :func:`load_system` reads it back equal.
+
+    Returns
+    -------
+    Path
+        The path written.
+    """
+    path = Path(path)
+    path.write_text(dump_system(system), encoding="utf-8")
+    return path
+
+
+# -- helpers --------------------------------------------------------------------------------
+
+
+def _read(name_or_path: str | os.PathLike[str]) -> tuple[str, str]:
+    s = os.fspath(name_or_path)
+    is_name = (
+        isinstance(name_or_path, str)
+        and "/" not in s
+        and os.sep not in s
+        and not s.endswith((".yaml", ".yml"))
+    )
+    if is_name:
+        names = builtin_systems()
+        if s not in names:
+            raise ValueError(
+                f"unknown built-in fuzzy system {s!r}; built-in: {', '.join(names)} "
+                "(or give the path of a YAML file)"
+            )
+        res = resources.files("fuzzynav") / "data" / "controllers" / f"{s}.yaml"
+        return res.read_text(encoding="utf-8"), s
+    path = Path(s)
+    return path.read_text(encoding="utf-8"), str(path)
+
+
+class _Dumper(yaml.SafeDumper):
+    """Safe dumper: no aliases, lists of scalars inline, others block style."""
+
+    def ignore_aliases(self, data: Any) -> bool:
+        return True
+
+
+def _represent_list(dumper: yaml.SafeDumper, data: list[Any]) -> yaml.Node:
+    flow = all(not isinstance(v, (list, dict, tuple)) for v in data)
+    return dumper.represent_sequence("tag:yaml.org,2002:seq", data, flow_style=flow)
+
+
+def _represent_str(dumper: yaml.SafeDumper, data: str) -> yaml.Node:
+    style: str | None = None
+    if not all(ch.isprintable() or ch == "\n" for ch in data):
+        style = '"'  # escapes control and YAML line-break characters (U+0085, U+2028, ...)
+    elif len(data) > 60 or "\n" in data:
+        style = ">"  # long text: a folded block (PyYAML falls back to quotes if it must)
+    return dumper.represent_scalar("tag:yaml.org,2002:str", data, style=style)
+
+
+_Dumper.add_representer(list, _represent_list)
+_Dumper.add_representer(str, _represent_str)
