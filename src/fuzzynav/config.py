@@ -90,6 +90,20 @@ class Remedies(_Frozen):
         description="filter on R: the danger coefficient used is the minimum over the last "
         "this-many seconds of readings (per sensor) [s]; 0 = off (one-tick eq. 4)",
     )
+    output_gain: float = Field(
+        1.0,
+        ge=1.0,
+        description="multiply both controllers' defuzzified wheel commands by this, then clip "
+        "to [-1, 1]; 1 = off. The centroid of PB is 0.833, so with gain 1 no robot ever "
+        "exceeds 0.833 v_max (slower than M1); 1.2 makes PB full speed",
+    )
+    closing_speed_cap: float = Field(
+        0.0,
+        ge=0,
+        description="cap on the closing speed of eq. 4 [units/s]; a reading that drops "
+        "faster is a body entering the beam or a nearer body taking over, not motion. "
+        "0 = off",
+    )
     stop_distance: float = Field(
         0.0,
         ge=0,

@@ -1,0 +1,126 @@
+"""Measure the paper's three scenarios with and without each remedy (docs/results.md).
+
+For every configuration in the study this runs the three paper scenarios once with
+noise off (the deterministic outcome) and over seeds 0..S-1 with sensor noise
+(sigma = 0.5 units) and encoder noise (2 % per wheel) on, and prints a Markdown
+table. Usage::
+
+    python scripts/remedy_study.py [--seeds 20] [--workers 2] [--only NAME ...]
+
+It takes a few minutes on 2 cores.
+"""
+
+from __future__ import annotations
+
+import argparse
+import os
+import time
+from concurrent.futures import ProcessPoolExecutor
+from typing import Any
+
+SCENARIOS = ("paper-no-obstacles", "paper-static", "paper-dynamic")
+NOISE = {"sensors": {"noise": 0.5}, "robot": {"encoder_noise": 0.02}}
+
+
+def _merge(base: dict[str, Any], over: dict[str, Any]) -> dict[str, Any]:
+    out = dict(base)
+    for k, v in over.items():
+        out[k] = _merge(out.get(k, {}), v) if isinstance(v, dict) else v
+    return out
+
+
+def study_configs() -> dict[str, dict[str, Any]]:
+    """Configuration overrides of the study, by name, as nested dicts over Config()."""
+    from fuzzynav.config import Config
+    from fuzzynav.io import dump_config, load_config, parse_yaml
+
+    default = parse_yaml(dump_config(Config()))
+    literal = parse_yaml(dump_config(load_config("paper-literal")))
+    remedies = default["navigator"]["remedies"]
+    off = Config().navigator.remedies.model_fields  # every remedy field
+    configs: dict[str, dict[str, Any]] = {
+        "default": default,
+        "paper-literal": literal,
+        "literal + a_max 8": _merge(literal, {"robot": {"accel_max": 8.0}}),
+    }
+    for name in off:
+        zero = 1.0 if name == "output_gain" else 0.0
+        if remedies[name] != zero:
+            configs[f"default − {name}"] = _merge(
+                default, {"navigator": {"remedies": {name: zero}}}
+            )
+            configs[f"literal + {name}"] = _merge(
+                literal, {"navigator": {"remedies": {name: remedies[name]}}}
+            )
+    configs["default, a_max inf"] = _merge(default, {"robot": {"accel_max": float("inf")}})
+    return configs
+
+
+def _one(task: tuple[str, dict[str, Any], str, int | None]) -> tuple[str, str, int | None, Any]:
+    label, cfg_dict, scenario, seed = task
+    from fuzzynav.io import config_from_dict, load_scenario
+    from fuzzynav.simulate import run
+
+    cfg = dict(cfg_dict)
+    if seed is not None:
+        cfg = _merge(cfg, NOISE)
+    cfg["name"] = label
+    traj = run(load_scenario(scenario), config_from_dict(cfg), seed=seed)
+    m = traj.metrics()
+    outcome = "".join(r["outcome"][0] for r in m["robots"])
+    hits = sorted({r["collision"]["with"] for r in m["robots"] if r["collision"]})
+    return label, scenario, seed, (m["success"], outcome, hits)
+
+
+def main() -> None:
+    os.environ.setdefault("OMP_NUM_THREADS", "1")
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--seeds", type=int, default=20)
+    ap.add_argument("--workers", type=int, default=2)
+    ap.add_argument("--only", nargs="*", help="configuration labels to run")
+    args = ap.parse_args()
+    configs = study_configs()
+    if args.only:
+        configs = {k: v for k, v in configs.items() if k in args.only}
+    tasks = [
+        (label, cfg, scn, seed)
+        for label, cfg in configs.items()
+        for scn in SCENARIOS
+        for seed in [None, *range(args.seeds)]
+    ]
+    start = time.perf_counter()
+    results: dict[tuple[str, str], dict[Any, Any]] = {}
+    with ProcessPoolExecutor(args.workers) as ex:
+        for label, scn, seed, res in ex.map(_one, tasks, chunksize=4):
+            results.setdefault((label, scn), {})[seed] = res
+    wall = time.perf_counter() - start
+
+    short = {
+        "paper-no-obstacles": "no obstacles",
+        "paper-static": "static",
+        "paper-dynamic": "dynamic",
+    }
+    head = " | ".join(f"{short[s]}: noise off | {short[s]}: noisy seeds ok" for s in SCENARIOS)
+    print(f"| configuration | {head} |")
+    print("|---" * (1 + 2 * len(SCENARIOS)) + "|")
+    for label in configs:
+        cells = []
+        for scn in SCENARIOS:
+            r = results[(label, scn)]
+            ok, outcome, hits = r[None]
+            clean = (
+                "**success**"
+                if ok
+                else f"fail ({outcome}" + (f"; hit {', '.join(hits)})" if hits else ")")
+            )
+            n_ok = sum(r[s][0] for s in range(args.seeds))
+            cells += [clean, f"{n_ok}/{args.seeds}"]
+        print(f"| {label} | " + " | ".join(cells) + " |")
+    print(
+        f"\n{len(tasks)} runs in {wall:.0f} s with {args.workers} workers "
+        "(outcome letters per robot R1 R2 R3: a = arrived, c = collided, t = timed out)"
+    )
+
+
+if __name__ == "__main__":
+    main()

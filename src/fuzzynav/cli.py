@@ -1,0 +1,246 @@
+"""The ``fuzzynav`` command line: thin commands over the library.
+
+Exit status: 0 success (for ``run``: every robot arrived), 1 a run that did not
+succeed, 2 bad input (one line on stderr naming the file, the field and the
+reason; never a traceback).
+"""
+
+from __future__ import annotations
+
+import argparse
+import sys
+import time
+from collections.abc import Sequence
+from pathlib import Path
+from typing import Any
+
+from fuzzynav import __version__
+from fuzzynav.errors import InputError
+
+
+def _console(quiet: bool = False) -> Any:
+    from rich.console import Console
+
+    return Console(quiet=quiet, highlight=False)
+
+
+class _DelayedProgress:
+    """A progress bar that appears only once a run has taken more than ``delay`` s."""
+
+    def __init__(self, label: str, enabled: bool, delay: float = 1.0) -> None:
+        self.label = label
+        self.enabled = enabled and sys.stderr.isatty()
+        self.delay = delay
+        self.start = time.perf_counter()
+        self._progress: Any = None
+        self._task: Any = None
+
+    def __call__(self, sim_time: float, limit: float) -> None:
+        if not self.enabled:
+            return
+        if self._progress is None:
+            if time.perf_counter() - self.start < self.delay:
+                return
+            from rich.console import Console
+            from rich.progress import BarColumn, Progress, TextColumn, TimeRemainingColumn
+
+            self._progress = Progress(
+                TextColumn("{task.description}"),
+                BarColumn(),
+                TextColumn("{task.completed:.1f}/{task.total:.0f} s simulated"),
+                TimeRemainingColumn(),
+                console=Console(stderr=True),
+                transient=True,
+            )
+            self._progress.start()
+            self._task = self._progress.add_task(self.label, total=limit)
+        self._progress.update(self._task, completed=sim_time)
+
+    def close(self) -> None:
+        if self._progress is not None:
+            self._progress.stop()
+
+
+def _outcome_table(metrics: dict[str, Any]) -> Any:
+    from rich.table import Table
+
+    table = Table(
+        title=f"{metrics['scenario']} (config {metrics['config']}, seed {metrics['seed']})"
+    )
+    for col in (
+        "robot",
+        "outcome",
+        "time to goal [s]",
+        "path [units]",
+        "path ratio",
+        "min clearance",
+        "OA time",
+    ):
+        table.add_column(col, justify="left" if col in ("robot", "outcome") else "right")
+    for r in metrics["robots"]:
+        col = r["collision"]
+        outcome = r["outcome"]
+        if col:
+            outcome += f" with {col['with']} at {col['time']:.1f} s"
+        table.add_row(
+            r["name"],
+            outcome,
+            "-" if r["time_to_goal"] is None else f"{r['time_to_goal']:.1f}",
+            f"{r['path_length']:.1f}",
+            "-" if r["path_ratio"] is None else f"{r['path_ratio']:.3f}",
+            "-" if r["min_clearance"] is None else f"{r['min_clearance']:.2f}",
+            f"{100 * r['oa_fraction']:.0f} %",
+        )
+    return table
+
+
+def _write_figures(traj: Any, out: Path) -> list[Path]:
+    import matplotlib
+
+    matplotlib.use("Agg")
+    from fuzzynav.plot.run import run_figures
+    from fuzzynav.runlog import atomic_write
+
+    written = []
+    for name, fig in run_figures(traj).items():
+        path = out / f"{name}.png"
+        atomic_write(path, lambda p, fig=fig: fig.savefig(p, dpi=130, format="png"))
+        written.append(path)
+    return written
+
+
+def cmd_run(args: argparse.Namespace) -> int:
+    from fuzzynav.io import load_config, load_scenario
+    from fuzzynav.runlog import save_run
+    from fuzzynav.simulate import run
+
+    scenario = load_scenario(args.scenario)
+    config = load_config(args.config)
+    out = Path(args.out) if args.out else Path("runs") / scenario.name
+    con = _console(args.quiet)
+    bar = _DelayedProgress(f"{scenario.name}", enabled=not args.quiet)
+    try:
+        traj = run(scenario, config, seed=args.seed, progress=bar)
+    finally:
+        bar.close()
+    paths = save_run(traj, out)
+    metrics = traj.metrics()
+    figures = [] if args.no_figures else _write_figures(traj, out)
+    con.print(_outcome_table(metrics))
+    con.print(f"{'success' if metrics['success'] else 'FAILED'}: files in {out}/")
+    for p in [*paths.values(), *figures]:
+        con.print(f"  {p}")
+    return 0 if metrics["success"] else 1
+
+
+def cmd_scenarios(args: argparse.Namespace) -> int:
+    from fuzzynav.io import builtin_scenarios
+
+    con = _console()
+    for name, desc in builtin_scenarios().items():
+        con.print(f"{name:22s} {desc}")
+    return 0
+
+
+def cmd_check(args: argparse.Namespace) -> int:
+    from fuzzynav.io import load_scenario
+
+    s = load_scenario(args.scenario)
+    _console().print(
+        f"{args.scenario}: ok: {len(s.robots)} robots, {len(s.static_obstacles)} static "
+        f"and {len(s.moving_obstacles)} moving obstacles, {len(s.all_walls())} walls"
+    )
+    return 0
+
+
+def cmd_plot(args: argparse.Namespace) -> int:
+    from fuzzynav.runlog import load_run
+
+    run_dir = Path(args.run_dir)
+    traj = load_run(run_dir)
+    out = Path(args.out) if args.out else run_dir
+    out.mkdir(parents=True, exist_ok=True)
+    for p in _write_figures(traj, out):
+        _console().print(f"wrote {p}")
+    return 0
+
+
+def cmd_controllers(args: argparse.Namespace) -> int:
+    from fuzzynav.fuzzy.yaml_io import dump_system, load_system
+
+    names = args.names or ["oa_flc", "to_flc"]
+    con = _console()
+    for name in names:
+        system = load_system(name)
+        if args.action == "show":
+            con.print(dump_system(system), end="")
+        else:
+            import matplotlib
+
+            matplotlib.use("Agg")
+            from fuzzynav.plot.fuzzy import controller_figure
+            from fuzzynav.runlog import atomic_write
+
+            out = Path(args.out)
+            out.mkdir(parents=True, exist_ok=True)
+            path = out / f"{system.name}.png"
+            fig = controller_figure(system)
+            atomic_write(path, lambda p, fig=fig: fig.savefig(p, dpi=120, format="png"))
+            con.print(f"wrote {path}")
+    return 0
+
+
+def build_parser() -> argparse.ArgumentParser:
+    p = argparse.ArgumentParser(
+        prog="fuzzynav",
+        description="Fuzzy-logic navigation of multiple mobile robots (Zhao & Lee, 2017).",
+    )
+    p.add_argument("--version", action="version", version=f"fuzzynav {__version__}")
+    sub = p.add_subparsers(dest="command", required=True)
+
+    r = sub.add_parser("run", help="simulate a scenario and write its run directory")
+    r.add_argument("scenario", help="built-in name (see `fuzzynav scenarios`) or YAML path")
+    r.add_argument("--out", "-o", help="run directory (default: runs/SCENARIO_NAME)")
+    r.add_argument("--seed", type=int, default=None, help="seed (default: the scenario's)")
+    r.add_argument(
+        "--config", default="default", help="built-in config name or YAML path (default: default)"
+    )
+    r.add_argument("--no-figures", action="store_true", help="write the log only")
+    r.add_argument("--quiet", "-q", action="store_true", help="print nothing; use the exit status")
+    r.set_defaults(func=cmd_run)
+
+    s = sub.add_parser("scenarios", help="list the built-in scenarios")
+    s.set_defaults(func=cmd_scenarios)
+
+    c = sub.add_parser("check", help="validate a scenario without running it")
+    c.add_argument("scenario")
+    c.set_defaults(func=cmd_check)
+
+    pl = sub.add_parser("plot", help="redraw the figures of a saved run")
+    pl.add_argument("run_dir")
+    pl.add_argument("--out", "-o", help="where to write the figures (default: RUN_DIR)")
+    pl.set_defaults(func=cmd_plot)
+
+    ct = sub.add_parser("controllers", help="show or plot the fuzzy controllers")
+    ct.add_argument("action", choices=["show", "plot"])
+    ct.add_argument("names", nargs="*", help="built-in names or YAML paths (default: both)")
+    ct.add_argument("--out", "-o", default=".", help="folder for `plot` (default: .)")
+    ct.set_defaults(func=cmd_controllers)
+    return p
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    """Entry point of the ``fuzzynav`` console script; returns the exit status."""
+    args = build_parser().parse_args(argv)
+    try:
+        return int(args.func(args))
+    except InputError as err:
+        print(f"fuzzynav: error: {err}", file=sys.stderr)
+        return 2
+    except KeyboardInterrupt:
+        print("fuzzynav: interrupted", file=sys.stderr)
+        return 130
+
+
+if __name__ == "__main__":
+    sys.exit(main())

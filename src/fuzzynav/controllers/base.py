@@ -1,0 +1,103 @@
+"""The controller interface shared by the paper's navigator and any baseline.
+
+A controller sees only what a robot of the paper knows (SPEC §3): its 16
+readings, its odometry pose and its target. It never sees the true pose or any
+other body's position.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+from dataclasses import dataclass
+from typing import Protocol
+
+import numpy as np
+from numpy.typing import NDArray
+
+from fuzzynav.config import Config
+
+FloatArray = NDArray[np.float64]
+
+
+@dataclass(frozen=True)
+class Observation:
+    """What every robot knows at one tick (arrays over N robots).
+
+    Attributes
+    ----------
+    readings : (N, 16) proximity readings [units, from the robot's surface]; range = no echo
+    odom : (N, 3) odometry pose of P_W [x, y units; theta rad, odometry = world frame at start]
+    target : (N, 2) target position [units, world frame]
+    radius : (N,) body radii [units]
+    active : (N,) bool; False for robots that arrived or collided (their command is ignored)
+    """
+
+    readings: FloatArray
+    odom: FloatArray
+    target: FloatArray
+    radius: FloatArray
+    active: NDArray[np.bool_]
+
+
+@dataclass(frozen=True)
+class Decision:
+    """A controller's output for one tick.
+
+    Attributes
+    ----------
+    command : (N, 2) wheel commands [v_L, v_R] as fractions of v_max in [-1, 1]
+    branch : (N,) int8 codes into :data:`fuzzynav.trajectory.BRANCHES`
+    R, Phi, phi, Psi, D : (N,) diagnostics (see :class:`fuzzynav.trajectory.Trajectory`)
+    special : (N,) int8 codes into :data:`fuzzynav.trajectory.SPECIAL_SITUATIONS`
+    """
+
+    command: FloatArray
+    branch: NDArray[np.int8]
+    R: FloatArray
+    Phi: FloatArray
+    phi: FloatArray
+    Psi: FloatArray
+    D: FloatArray
+    special: NDArray[np.int8]
+
+
+class Controller(Protocol):
+    """A per-run controller for all robots at once.
+
+    ``reset`` is called once before the first tick; ``step`` once per tick. The
+    controller may keep per-robot memory between ticks (previous readings, ...).
+    """
+
+    def reset(self, n_robots: int) -> None: ...
+
+    def step(self, obs: Observation) -> Decision: ...
+
+
+ControllerFactory = Callable[[Config], Controller]
+_CONTROLLERS: dict[str, ControllerFactory] = {}
+
+
+def register_controller(name: str) -> Callable[[ControllerFactory], ControllerFactory]:
+    """Class/function decorator registering a controller factory under ``name``."""
+
+    def deco(factory: ControllerFactory) -> ControllerFactory:
+        if name in _CONTROLLERS:
+            raise ValueError(f"controller {name!r} is already registered")
+        _CONTROLLERS[name] = factory
+        return factory
+
+    return deco
+
+
+def make_controller(name: str, config: Config) -> Controller:
+    """Build the registered controller ``name`` for ``config``."""
+    try:
+        factory = _CONTROLLERS[name]
+    except KeyError:
+        raise ValueError(f"unknown controller {name!r}; known: {sorted(_CONTROLLERS)}") from None
+    return factory(config)
+
+
+def controller_names() -> list[str]:
+    """Names of all registered controllers."""
+    return sorted(_CONTROLLERS)

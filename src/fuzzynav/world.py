@@ -1,0 +1,135 @@
+"""The mutable state of a world, and the pure checks made on it each tick.
+
+Bodies are disks (robots, static and moving obstacles) and wall segments. In
+every body array the order is: robots, static obstacles, moving obstacles.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+from numpy.typing import NDArray
+
+from fuzzynav.geometry import point_segment_distance
+from fuzzynav.motion import PolylineMotion
+from fuzzynav.scenario import Scenario
+
+FloatArray = NDArray[np.float64]
+
+
+@dataclass(frozen=True)
+class Layout:
+    """The fixed part of a world, built once from a scenario.
+
+    Attributes
+    ----------
+    robot_radius : (N,) [units]
+    target : (N, 2) [units, world frame]
+    static_centers : (S, 2); static_radii : (S,)
+    moving_radii : (M,)
+    walls_a, walls_b : (W, 2) wall end points
+    body_names, body_kinds : names and kinds ("robot", "static", "moving") of the
+        N + S + M disks, in body order; wall_names : (W,)
+    """
+
+    robot_radius: FloatArray
+    target: FloatArray
+    static_centers: FloatArray
+    static_radii: FloatArray
+    moving_radii: FloatArray
+    walls_a: FloatArray
+    walls_b: FloatArray
+    body_names: tuple[str, ...]
+    body_kinds: tuple[str, ...]
+    wall_names: tuple[str, ...]
+    motion: PolylineMotion
+
+    @classmethod
+    def from_scenario(cls, scenario: Scenario, v_max: float) -> Layout:
+        robots = scenario.robots
+        walls = scenario.all_walls()
+        stat = scenario.static_obstacles
+        mov = scenario.moving_obstacles
+        return cls(
+            robot_radius=np.array([r.radius for r in robots], dtype=float),
+            target=np.array([r.target for r in robots], dtype=float).reshape(-1, 2),
+            static_centers=np.array([o.center for o in stat], dtype=float).reshape(-1, 2),
+            static_radii=np.array([o.radius for o in stat], dtype=float),
+            moving_radii=np.array([o.radius for o in mov], dtype=float),
+            walls_a=np.array([w.a for w in walls], dtype=float).reshape(-1, 2),
+            walls_b=np.array([w.b for w in walls], dtype=float).reshape(-1, 2),
+            body_names=tuple(
+                [r.name for r in robots] + [o.name for o in stat] + [o.name for o in mov]
+            ),
+            body_kinds=tuple(
+                ["robot"] * len(robots) + ["static"] * len(stat) + ["moving"] * len(mov)
+            ),
+            wall_names=tuple(w.name or f"wall{i}" for i, w in enumerate(walls)),
+            motion=PolylineMotion.from_specs(mov, v_max),
+        )
+
+    @property
+    def n_robots(self) -> int:
+        return self.robot_radius.shape[0]
+
+    def disks(
+        self, robot_centers: FloatArray, moving_centers: FloatArray
+    ) -> tuple[FloatArray, FloatArray]:
+        """All disk bodies now: centres (B, 2) and radii (B,), in body order."""
+        centers = np.concatenate([robot_centers, self.static_centers, moving_centers])
+        radii = np.concatenate([self.robot_radius, self.static_radii, self.moving_radii])
+        return centers, radii
+
+
+@dataclass
+class WorldState:
+    """Everything that changes during a run.
+
+    Attributes
+    ----------
+    time : [s]
+    pose : (N, 3) true pose of P_W [x, y units; theta rad, world frame]
+    odom : (N, 3) dead-reckoning estimate of ``pose``
+    wheels : (N, 2) wheel speeds applied over the last period [units/s]
+    moving : (M, 2) moving-obstacle centres [units, world frame]
+    arrived, collided : (N,) bool; a robot that is either has stopped for good
+    """
+
+    time: float
+    pose: FloatArray
+    odom: FloatArray
+    wheels: FloatArray
+    moving: FloatArray
+    arrived: NDArray[np.bool_]
+    collided: NDArray[np.bool_]
+
+    @property
+    def active(self) -> NDArray[np.bool_]:
+        return ~(self.arrived | self.collided)
+
+
+def clearances(
+    centers: FloatArray, layout: Layout, disk_centers: FloatArray, disk_radii: FloatArray
+) -> tuple[FloatArray, NDArray[np.intp]]:
+    """Surface-to-surface distance from each robot to its nearest other body.
+
+    Parameters
+    ----------
+    centers : (N, 2) robot body centres [units, world frame]
+    disk_centers, disk_radii : all disks, in body order (robot i is disk i)
+
+    Returns
+    -------
+    clearance : (N,) [units]; negative when overlapping
+    nearest : (N,) index of the nearest body (disks 0..B-1, then walls B..)
+    """
+    n = centers.shape[0]
+    d = np.linalg.norm(centers[:, None, :] - disk_centers[None, :, :], axis=2)
+    gap = d - disk_radii[None, :] - layout.robot_radius[:, None]
+    gap[np.arange(n), np.arange(n)] = np.inf  # a robot is not its own obstacle
+    if layout.walls_a.shape[0]:
+        wall_gap = point_segment_distance(centers, layout.walls_a, layout.walls_b)
+        gap = np.concatenate([gap, wall_gap - layout.robot_radius[:, None]], axis=1)
+    nearest = np.argmin(gap, axis=1)
+    return gap[np.arange(n), nearest], nearest
