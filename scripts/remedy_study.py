@@ -29,47 +29,62 @@ def _merge(base: dict[str, Any], over: dict[str, Any]) -> dict[str, Any]:
     return out
 
 
+#: Values tried for the remedies that are off by default.
+TRIAL = {"oa_hold": 0.5, "closing_window": 0.5}
+#: Noise modes: the issue's figure (both) and its two parts.
+NOISE_MODES = {
+    "both": NOISE,
+    "sensor only": {"sensors": {"noise": 0.5}},
+    "encoder only": {"robot": {"encoder_noise": 0.02}},
+}
+
+
 def study_configs() -> dict[str, dict[str, Any]]:
     """Configuration overrides of the study, by name, as nested dicts over Config()."""
-    from fuzzynav.config import Config
+    from fuzzynav.config import Config, Remedies
     from fuzzynav.io import dump_config, load_config, parse_yaml
 
     default = parse_yaml(dump_config(Config()))
     literal = parse_yaml(dump_config(load_config("paper-literal")))
-    remedies = default["navigator"]["remedies"]
-    off = Config().navigator.remedies.model_fields  # every remedy field
+    on = default["navigator"]["remedies"]
+    off = parse_yaml(dump_config(load_config("paper-literal")))["navigator"]["remedies"]
     configs: dict[str, dict[str, Any]] = {
         "default": default,
         "paper-literal": literal,
         "literal + a_max 8": _merge(literal, {"robot": {"accel_max": 8.0}}),
     }
-    for name in off:
-        zero = 1.0 if name == "output_gain" else 0.0
-        if remedies[name] != zero:
+    for name in Remedies.model_fields:
+        if on[name] != off[name]:
             configs[f"default − {name}"] = _merge(
-                default, {"navigator": {"remedies": {name: zero}}}
+                default, {"navigator": {"remedies": {name: off[name]}}}
             )
             configs[f"literal + {name}"] = _merge(
-                literal, {"navigator": {"remedies": {name: remedies[name]}}}
+                literal, {"navigator": {"remedies": {name: on[name]}}}
             )
+        else:
+            configs[f"default + {name} {TRIAL[name]}"] = _merge(
+                default, {"navigator": {"remedies": {name: TRIAL[name]}}}
+            )
+    configs["default, D_safe 15"] = _merge(default, {"navigator": {"D_safe": 15.0}})
     configs["default, a_max inf"] = _merge(default, {"robot": {"accel_max": float("inf")}})
     return configs
 
 
-def _one(task: tuple[str, dict[str, Any], str, int | None]) -> tuple[str, str, int | None, Any]:
-    label, cfg_dict, scenario, seed = task
+def _one(task: tuple[str, dict[str, Any], str, Any]) -> tuple[str, str, Any, Any]:
+    label, cfg_dict, scenario, key = task
+    mode, seed = key if key is not None else ("both", None)
     from fuzzynav.io import config_from_dict, load_scenario
     from fuzzynav.simulate import run
 
     cfg = dict(cfg_dict)
     if seed is not None:
-        cfg = _merge(cfg, NOISE)
+        cfg = _merge(cfg, NOISE_MODES[mode])
     cfg["name"] = label
     traj = run(load_scenario(scenario), config_from_dict(cfg), seed=seed)
     m = traj.metrics()
     outcome = "".join(r["outcome"][0] for r in m["robots"])
     hits = sorted({r["collision"]["with"] for r in m["robots"] if r["collision"]})
-    return label, scenario, seed, (m["success"], outcome, hits)
+    return label, scenario, key, (m["success"], outcome, hits)
 
 
 def main() -> None:
@@ -83,10 +98,16 @@ def main() -> None:
     if args.only:
         configs = {k: v for k, v in configs.items() if k in args.only}
     tasks = [
-        (label, cfg, scn, seed)
+        (label, cfg, scn, key)
         for label, cfg in configs.items()
         for scn in SCENARIOS
-        for seed in [None, *range(args.seeds)]
+        for key in [None, *(("both", s) for s in range(args.seeds))]
+    ]
+    tasks += [
+        ("default", configs["default"], scn, (mode, s))
+        for scn in SCENARIOS
+        for mode in ("sensor only", "encoder only")
+        for s in range(args.seeds)
     ]
     start = time.perf_counter()
     results: dict[tuple[str, str], dict[Any, Any]] = {}
@@ -113,9 +134,19 @@ def main() -> None:
                 if ok
                 else f"fail ({outcome}" + (f"; hit {', '.join(hits)})" if hits else ")")
             )
-            n_ok = sum(r[s][0] for s in range(args.seeds))
+            n_ok = sum(r[("both", s)][0] for s in range(args.seeds))
             cells += [clean, f"{n_ok}/{args.seeds}"]
         print(f"| {label} | " + " | ".join(cells) + " |")
+    print("\nDefault configuration, successes over seeds by noise source:\n")
+    print("| noise | " + " | ".join(short[s] for s in SCENARIOS) + " |")
+    print("|---" * (1 + len(SCENARIOS)) + "|")
+    for mode in NOISE_MODES:
+        cells = [
+            f"{sum(results[('default', scn)][(mode, s)][0] for s in range(args.seeds))}"
+            f"/{args.seeds}"
+            for scn in SCENARIOS
+        ]
+        print(f"| {mode} | " + " | ".join(cells) + " |")
     print(
         f"\n{len(tasks)} runs in {wall:.0f} s with {args.workers} workers "
         "(outcome letters per robot R1 R2 R3: a = arrived, c = collided, t = timed out)"

@@ -74,6 +74,10 @@ class SensorParams(_Frozen):
 class Remedies(_Frozen):
     """Additions beyond the paper (SPEC §11). Each is off in ``paper-literal``.
 
+    The defaults turn on ``output_gain`` (1.2), ``closing_speed_cap`` (8 units/s =
+    2 v_max, the fastest two bodies of the paper's scenarios can close) and
+    ``stop_distance`` (1 unit); ``oa_hold`` and ``closing_window`` are off.
+
     Each remedy is documented in ``docs/deviations.md`` with measurements of the
     three paper scenarios with and without it.
     """
@@ -84,28 +88,29 @@ class Remedies(_Frozen):
         description="hysteresis: once OA has fired, keep using OA-FLC with the last danger "
         "input for this long after the danger condition clears [s]; 0 = off",
     )
-    danger_memory: float = Field(
+    closing_window: float = Field(
         0.0,
         ge=0,
-        description="filter on R: the danger coefficient used is the minimum over the last "
-        "this-many seconds of readings (per sensor) [s]; 0 = off (one-tick eq. 4)",
+        description="filter on eq. 4: the closing speed is the change of a reading over this "
+        "many seconds instead of one tick, (d(t - w) - d(t)) / w, which divides reading "
+        "noise by w / dt [s]; 0 = one tick (the paper)",
     )
     output_gain: float = Field(
-        1.0,
+        1.2,
         ge=1.0,
         description="multiply both controllers' defuzzified wheel commands by this, then clip "
         "to [-1, 1]; 1 = off. The centroid of PB is 0.833, so with gain 1 no robot ever "
         "exceeds 0.833 v_max (slower than M1); 1.2 makes PB full speed",
     )
     closing_speed_cap: float = Field(
-        0.0,
+        8.0,
         ge=0,
         description="cap on the closing speed of eq. 4 [units/s]; a reading that drops "
         "faster is a body entering the beam or a nearer body taking over, not motion. "
         "0 = off",
     )
     stop_distance: float = Field(
-        0.0,
+        1.0,
         ge=0,
         description="last resort: if a body is closer than this in the front half "
         "(|bearing| <= 67.5 deg) and the command would drive forward, stop the "
@@ -116,7 +121,12 @@ class Remedies(_Frozen):
 class NavigatorParams(_Frozen):
     """The paper's navigation loop (SPEC §4, §6, §7)."""
 
-    D_safe: float = Field(15.0, gt=0, description="distance threshold for danger [units]")
+    D_safe: float = Field(
+        10.0,
+        gt=0,
+        description="distance threshold for danger [units]; SPEC's starting value is 15, "
+        "10 is measured better (docs/deviations.md)",
+    )
     T_safe: float = Field(6.0, gt=0, description="time-to-collision threshold for danger [s]")
     R_medium: float = Field(
         1.0, gt=0, description='the "medium" danger coefficient below which §4 applies [s]'
@@ -143,7 +153,7 @@ class Config(_Frozen):
     --------
     >>> cfg = Config()
     >>> cfg.dt, cfg.robot.v_max, cfg.navigator.D_safe
-    (0.1, 4.0, 15.0)
+    (0.1, 4.0, 10.0)
     """
 
     name: str = "custom"

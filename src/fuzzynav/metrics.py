@@ -19,6 +19,11 @@ def path_lengths(traj: Trajectory) -> np.ndarray:
     return np.hypot(steps[..., 0], steps[..., 1]).sum(axis=0)
 
 
+def _finite_or_none(x: float) -> float | None:
+    """JSON has no infinity: a robot alone in an empty world has no clearance (None)."""
+    return float(x) if np.isfinite(x) else None
+
+
 def summarize(traj: Trajectory) -> dict[str, Any]:
     """Outcome and metrics of every robot, and of the run.
 
@@ -65,7 +70,7 @@ def summarize(traj: Trajectory) -> dict[str, Any]:
                 "path_length": float(lengths[i]),
                 "straight_line": straight,
                 "path_ratio": float(lengths[i] / straight) if straight > 0 else None,
-                "min_clearance": float(traj.clearance[:, i].min()),
+                "min_clearance": _finite_or_none(traj.clearance[:, i].min()),
                 "oa_fraction": float(in_oa.sum() / n_active) if n_active else 0.0,
                 "special_fraction": float(in_special.sum() / n_active) if n_active else 0.0,
                 "max_odometry_error": float(odo_err.max()),

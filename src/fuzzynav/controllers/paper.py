@@ -203,10 +203,11 @@ class PaperNavigator:
     def reset(self, n_robots: int) -> None:
         """Forget everything: the next tick is every robot's first."""
         nav = self.config.navigator
-        self._prev_readings = np.full((n_robots, N_SENSORS), np.nan)
-        self._prev_points = np.full((n_robots, N_SENSORS, 2), np.nan)
-        memory = round(nav.remedies.danger_memory / self.config.dt)
-        self._r_history = np.full((max(memory, 0), n_robots, N_SENSORS), np.inf)
+        # readings and sensed points of the last `lag` ticks (a ring; lag = 1 is eq. 4)
+        self._lag = max(1, round(nav.remedies.closing_window / self.config.dt))
+        self._past_readings = np.full((self._lag, n_robots, N_SENSORS), np.nan)
+        self._past_points = np.full((self._lag, n_robots, N_SENSORS, 2), np.nan)
+        self._tick = 0
         self._hold_left = np.zeros(n_robots)
         self._hold_R = np.full(n_robots, np.inf)
         self._hold_Phi = np.zeros(n_robots)
@@ -220,30 +221,27 @@ class PaperNavigator:
         s = obs.readings
         n = s.shape[0]
 
+        slot = self._tick % self._lag
+        lag_dt = self._lag * dt  # remedy closing_window; one tick (eq. 4) by default
         r_i = danger_coefficients(
-            self._prev_readings,
+            self._past_readings[slot],
             s,
-            dt,
+            lag_dt,
             cfg.sensors.range,
             nav.closing_speed_eps,
             rem.closing_speed_cap,
         )
-        if self._r_history.shape[0]:
-            # remedy: R_i is the minimum over the last `danger_memory` seconds
-            self._r_history = np.roll(self._r_history, 1, axis=0)
-            self._r_history[0] = r_i
-            r_i = self._r_history.min(axis=0)
         R, idx = danger_input(r_i)
         Phi = SENSOR_BEARINGS_DEG[idx]
 
         points = sensed_points(obs.odom, obs.radius, s)
         rows = np.arange(n)
         phi = risk_direction(
-            self._prev_points[rows, idx],
+            self._past_points[slot][rows, idx],
             points[rows, idx],
             obs.odom[:, 2],
             Phi,
-            dt,
+            lag_dt,
             nav.static_speed,
         )
         danger = (s.min(axis=1) < nav.D_safe) & (R < nav.T_safe)  # Table 3 lines 7-8
@@ -281,8 +279,9 @@ class PaperNavigator:
             command = np.where(cut[:, None], command - forward[:, None], command)
 
         branch = np.where(oa_mask, np.where(special, OA_SPECIAL, OA), TO).astype(np.int8)
-        self._prev_readings = s.copy()
-        self._prev_points = points
+        self._past_readings[slot] = s
+        self._past_points[slot] = points
+        self._tick += 1
         return Decision(
             command=np.where(obs.active[:, None], command, 0.0),
             branch=branch,

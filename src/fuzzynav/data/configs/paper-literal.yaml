@@ -5,7 +5,7 @@ robot:
 navigator:
   remedies:
     oa_hold: 0.0
-    danger_memory: 0.0
+    closing_window: 0.0
     output_gain: 1.0
     closing_speed_cap: 0.0
     stop_distance: 0.0
