@@ -30,7 +30,7 @@ def _merge(base: dict[str, Any], over: dict[str, Any]) -> dict[str, Any]:
 
 
 #: Values tried for the remedies that are off by default.
-TRIAL = {"oa_hold": 0.5, "closing_window": 0.5}
+TRIAL = {"oa_hold": 0.5, "closing_window": 0.5, "full_sectors": True}
 #: Noise modes: the issue's figure (both) and its two parts.
 NOISE_MODES = {
     "both": NOISE,
@@ -65,7 +65,7 @@ def study_configs() -> dict[str, dict[str, Any]]:
             configs[f"default + {name} {TRIAL[name]}"] = _merge(
                 default, {"navigator": {"remedies": {name: TRIAL[name]}}}
             )
-    configs["default, D_safe 15"] = _merge(default, {"navigator": {"D_safe": 15.0}})
+    configs["default, D_safe 10"] = _merge(default, {"navigator": {"D_safe": 10.0}})
     configs["default, a_max inf"] = _merge(default, {"robot": {"accel_max": float("inf")}})
     return configs
 
@@ -85,6 +85,35 @@ def _one(task: tuple[str, dict[str, Any], str, Any]) -> tuple[str, str, Any, Any
     outcome = "".join(r["outcome"][0] for r in m["robots"])
     hits = sorted({r["collision"]["with"] for r in m["robots"] if r["collision"]})
     return label, scenario, key, (m["success"], outcome, hits)
+
+
+def crossing_grid(config_name: str) -> tuple[int, int]:
+    """A robot's path crossed at right angles by an obstacle: how many timings are won.
+
+    The robot drives (0, 0) -> (80, 0); a disk of radius 4 sweeps x = 40 back and forth
+    at 0.3, 0.5, 0.7 or 0.9 v_max, timed to be at y = 0 when the robot, driving blind,
+    would be at x = 40, or 4 units (in the obstacle's travel) earlier or later.
+    Returns (avoided, total).
+    """
+    import numpy as np
+
+    from fuzzynav.io import load_config
+    from fuzzynav.scenario import Scenario
+    from fuzzynav.simulate import run
+
+    cfg = load_config(config_name)
+    me = {"name": "R1", "start": (0, 0), "target": (80, 0)}
+    free = run(Scenario(name="free", robots=[me]), cfg)
+    t40 = float(free.t[np.argmax(free.pose[:, 0, 0] >= 40.0)])
+    won = total = 0
+    for speed in (0.3, 0.5, 0.7, 0.9):
+        for offset in (-4.0, 0.0, 4.0):
+            y0 = speed * cfg.robot.v_max * t40 + offset
+            mov = {"name": "M1", "radius": 4, "vertices": [(40, -y0), (40, y0)], "speeds": [speed]}
+            s = Scenario(name="cross", robots=[me], moving_obstacles=[mov], time_limit=60)
+            won += run(s, cfg).metrics()["success"]
+            total += 1
+    return won, total
 
 
 def main() -> None:
@@ -147,6 +176,10 @@ def main() -> None:
             for scn in SCENARIOS
         ]
         print(f"| {mode} | " + " | ".join(cells) + " |")
+    print("\nA moving obstacle crossing the robot's path at right angles (12 timings):\n")
+    for name in ("default", "paper-literal"):
+        won, total = crossing_grid(name)
+        print(f"- {name}: avoided in {won} of {total}")
     print(
         f"\n{len(tasks)} runs in {wall:.0f} s with {args.workers} workers "
         "(outcome letters per robot R1 R2 R3: a = arrived, c = collided, t = timed out)"

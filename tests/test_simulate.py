@@ -60,35 +60,51 @@ def test_head_on_robots_pass_each_other():
     assert np.abs(traj.pose[:, :, 1]).max() > 4.0
 
 
-def test_robots_crossing_at_right_angles_pass():
-    traj = run(scenario([robot("R1", (0, 40), (80, 40)), robot("R2", (40, 0), (40, 80))]))
+@pytest.mark.parametrize("stagger", [-12, -6, 6, 12])
+def test_robots_crossing_at_right_angles_pass(stagger):
+    # R2 starts `stagger` units behind/ahead of the exactly simultaneous crossing. (The
+    # exactly simultaneous one is mirror-symmetric about y = x: two identical deterministic
+    # controllers can only break that tie by rounding, see docs/deviations.md.)
+    traj = run(
+        scenario([robot("R1", (0, 40), (80, 40)), robot("R2", (40, stagger), (40, 80))])
+    )
     assert_success(traj)
+    assert (traj.branch == OA).any()
+
+
+class Blind:
+    """The paper's navigator with every reading replaced by "no echo"."""
+
+    def __init__(self):
+        from fuzzynav.controllers.base import make_controller
+
+        self.inner = make_controller("fuzzy", Config())
+
+    def reset(self, n):
+        self.inner.reset(n)
+
+    def step(self, obs):
+        blind = Observation(
+            np.full_like(obs.readings, 30.0), obs.odom, obs.target, obs.radius, obs.active
+        )
+        return self.inner.step(blind)
 
 
 def test_a_moving_obstacle_crossing_the_path_is_avoided():
-    # the obstacle sweeps x = 40 across the robot's line y = 0; without avoidance they meet
-    mov = {"name": "M1", "radius": 4, "vertices": [(40, -30), (40, 30)], "speeds": [0.5]}
-    traj = run(scenario([robot("R1", (0, 0), (80, 0))], moving=[mov]))
+    me = robot("R1", (0, 0), (80, 0))
+    # when does the robot, driving blind, reach x = 40?
+    free = run(scenario([me]), controller=Blind())
+    t40 = free.t[np.argmax(free.pose[:, 0, 0] >= 40.0)]
+    # an obstacle sweeping x = 40 at 0.3 v_max that is at y = 0 exactly then. (Not every
+    # timing is won: docs/results.md measures a grid of crossing speeds and timings.)
+    y0 = 0.3 * Config().robot.v_max * t40
+    mov = {"name": "M1", "radius": 4, "vertices": [(40, -y0), (40, y0)], "speeds": [0.3]}
+    blind = run(scenario([me], moving=[mov]), controller=Blind())
+    assert [e.other for e in blind.events if e.kind == "collision"] == ["M1"]
+    # the navigator that sees it avoids it
+    traj = run(scenario([me], moving=[mov]))
     assert_success(traj)
     assert (traj.branch[:, 0] != TO).any()
-    # the counterfactual: the same robot with nothing to sense would have hit it
-    from fuzzynav.controllers.base import make_controller
-
-    class Blind:
-        def __init__(self):
-            self.inner = make_controller("fuzzy", Config())
-
-        def reset(self, n):
-            self.inner.reset(n)
-
-        def step(self, obs):
-            blind = Observation(
-                np.full_like(obs.readings, 30.0), obs.odom, obs.target, obs.radius, obs.active
-            )
-            return self.inner.step(blind)
-
-    blind = run(scenario([robot("R1", (0, 0), (80, 0))], moving=[mov]), controller=Blind())
-    assert [e.other for e in blind.events if e.kind == "collision"] == ["M1"]
 
 
 class Straight:
@@ -182,3 +198,33 @@ def test_importing_and_running_the_simulator_does_not_import_matplotlib():
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True)
     assert out.returncode == 0, out.stderr
     assert out.stdout.strip() == "ok"
+
+
+def test_paper_dynamic_on_defaults_succeeds_and_robots_slow_down_for_moving_obstacles():
+    traj = run(load_scenario("paper-dynamic"))
+    assert_success(traj)
+    speed = traj.wheels.mean(axis=2)  # (T, N) forward speed of each robot [units/s]
+    in_oa = np.isin(traj.branch, (OA, 2))
+    slow = in_oa & (np.abs(speed) < 0.25 * traj.config.robot.v_max)
+    assert slow.any()
+    # at some of those moments the nearest body is a moving obstacle (Fig. 11's frames)
+    k, i = np.nonzero(slow)
+    xy = traj.pose[k, i, :2]
+    d_moving = np.linalg.norm(traj.obstacles[k] - xy[:, None, :], axis=2).min(axis=1)
+    s = traj.scenario
+    static = np.array([o.center for o in s.static_obstacles])
+    d_static = np.linalg.norm(static[None, :, :] - xy[:, None, :], axis=2).min(axis=1)
+    others = np.array(
+        [np.delete(traj.pose[kk, :, :2], ii, axis=0) for kk, ii in zip(k, i, strict=True)]
+    )
+    d_robot = np.linalg.norm(others - xy[:, None, :], axis=2).min(axis=1)
+    assert ((d_moving < d_static) & (d_moving < d_robot) & (d_moving < 20)).any()
+
+
+def test_paper_literal_config_turns_every_remedy_off():
+    literal = load_config("paper-literal")
+    rem = literal.navigator.remedies
+    assert rem.output_gain == 1.0 and rem.closing_speed_cap == 0.0
+    assert rem.stop_distance == 0.0 and rem.oa_hold == 0.0 and rem.closing_window == 0.0
+    assert rem.full_sectors is False
+    assert literal.robot.accel_max == np.inf

@@ -76,7 +76,7 @@ class Remedies(_Frozen):
 
     The defaults turn on ``output_gain`` (1.2), ``closing_speed_cap`` (8 units/s =
     2 v_max, the fastest two bodies of the paper's scenarios can close) and
-    ``stop_distance`` (1 unit); ``oa_hold`` and ``closing_window`` are off.
+    ``stop_distance`` (0.5 units); ``oa_hold`` and ``closing_window`` are off.
 
     Each remedy is documented in ``docs/deviations.md`` with measurements of the
     three paper scenarios with and without it.
@@ -109,8 +109,14 @@ class Remedies(_Frozen):
         "faster is a body entering the beam or a nearer body taking over, not motion. "
         "0 = off",
     )
+    full_sectors: bool = Field(
+        False,
+        description="special situations (§4) cover the whole circle: ahead |phi| < 45, "
+        "left/right 45..135, astern > 135 [deg], closing the gaps SPEC §6's sensor "
+        "sectors leave (33.75..56.25 and 123.75..146.25 on each side); false = SPEC §6",
+    )
     stop_distance: float = Field(
-        1.0,
+        0.5,
         ge=0,
         description="last resort: if a body is closer than this in the front half "
         "(|bearing| <= 67.5 deg) and the command would drive forward, stop the "
@@ -121,12 +127,7 @@ class Remedies(_Frozen):
 class NavigatorParams(_Frozen):
     """The paper's navigation loop (SPEC §4, §6, §7)."""
 
-    D_safe: float = Field(
-        10.0,
-        gt=0,
-        description="distance threshold for danger [units]; SPEC's starting value is 15, "
-        "10 is measured better (docs/deviations.md)",
-    )
+    D_safe: float = Field(15.0, gt=0, description="distance threshold for danger [units]")
     T_safe: float = Field(6.0, gt=0, description="time-to-collision threshold for danger [s]")
     R_medium: float = Field(
         1.0, gt=0, description='the "medium" danger coefficient below which §4 applies [s]'
@@ -153,7 +154,7 @@ class Config(_Frozen):
     --------
     >>> cfg = Config()
     >>> cfg.dt, cfg.robot.v_max, cfg.navigator.D_safe
-    (0.1, 4.0, 10.0)
+    (0.1, 4.0, 15.0)
     """
 
     name: str = "custom"

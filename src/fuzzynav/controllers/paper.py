@@ -128,14 +128,23 @@ def risk_direction(
     return np.where(moving, wrap_deg(away), Phi)
 
 
-def classify_situation(phi: FloatArray) -> NDArray[np.int8]:
+def classify_situation(phi: FloatArray, full: bool = False) -> NDArray[np.int8]:
     """Which special situation a risk direction ``phi`` [deg] falls in (SPEC §6).
 
     Sectors: ahead = within 11.25° of s0, s1, s2 (|phi| <= 33.75); right = s6, s8,
     s10 (phi in [-123.75, -56.25]); left = s5, s7, s9; astern = s13, s14, s15
-    (|phi| >= 146.25). Anything else is ``NONE``.
+    (|phi| >= 146.25). Anything else is ``NONE``. With ``full`` (remedy
+    ``full_sectors``) the four sectors are 90° wide and leave no gap: ahead
+    |phi| <= 45, right/left 45..135, astern |phi| >= 135.
     """
     a = np.abs(phi)
+    if full:
+        out = np.full(phi.shape, ASTERN, dtype=np.int8)
+        out[phi < -45.0] = RIGHT
+        out[phi > 45.0] = LEFT
+        out[a <= 45.0] = AHEAD
+        out[a >= 135.0] = ASTERN
+        return out
     lo, hi = 67.5 - _SECTOR, 112.5 + _SECTOR
     out = np.full(phi.shape, NONE, dtype=np.int8)
     out[a <= 22.5 + _SECTOR] = AHEAD
@@ -245,7 +254,7 @@ class PaperNavigator:
             nav.static_speed,
         )
         danger = (s.min(axis=1) < nav.D_safe) & (R < nav.T_safe)  # Table 3 lines 7-8
-        situation = classify_situation(phi)
+        situation = classify_situation(phi, rem.full_sectors)
         situation[~(danger & (R < nav.R_medium))] = NONE  # lines 9-11
         special = situation != NONE
         Phi_used = np.where(special, special_phi(situation, s), Phi)
