@@ -14,6 +14,8 @@ from __future__ import annotations
 import numpy as np
 from numpy.typing import NDArray
 
+from fuzzynav.geometry import wrap_rad
+
 FloatArray = NDArray[np.float64]
 
 
@@ -74,7 +76,7 @@ def arc_step(pose: FloatArray, v: FloatArray, omega: FloatArray, dt: float) -> F
     out = np.empty_like(pose)
     out[:, 0] = pose[:, 0] + chord * np.cos(mid)
     out[:, 1] = pose[:, 1] + chord * np.sin(mid)
-    out[:, 2] = _wrap_rad(pose[:, 2] + dtheta)
+    out[:, 2] = wrap_rad(pose[:, 2] + dtheta)
     return out
 
 
@@ -111,7 +113,3 @@ def body_center(pose: FloatArray, axle_offset: float) -> FloatArray:
     if axle_offset == 0.0:
         return pose[:, :2].copy()
     return pose[:, :2] + axle_offset * np.stack([np.cos(pose[:, 2]), np.sin(pose[:, 2])], axis=1)
-
-
-def _wrap_rad(a: FloatArray) -> FloatArray:
-    return (a + np.pi) % (2.0 * np.pi) - np.pi
