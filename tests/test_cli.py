@@ -42,8 +42,15 @@ def test_run_writes_the_run_directory_and_exits_0_on_success(small: Path, tmp_pa
     res = fuzzynav("run", str(small), "--out", str(out))
     assert res.returncode == 0, res.stderr
     assert "success" in res.stdout and "R1" in res.stdout and "arrived" in res.stdout
-    for name in ("log.parquet", "obstacles.parquet", "metrics.json", "scenario.yaml",
-                 "config.yaml", "paths.png", "wheels.png"):
+    for name in (
+        "log.parquet",
+        "obstacles.parquet",
+        "metrics.json",
+        "scenario.yaml",
+        "config.yaml",
+        "paths.png",
+        "wheels.png",
+    ):
         assert (out / name).is_file(), name
     assert not list(out.glob(".*.tmp"))  # no temporary files left behind
     metrics = json.loads((out / "metrics.json").read_text())
@@ -51,14 +58,29 @@ def test_run_writes_the_run_directory_and_exits_0_on_success(small: Path, tmp_pa
     assert [r["outcome"] for r in metrics["robots"]] == ["arrived", "arrived"]
     table = pq.read_table(out / "log.parquet")
     cols = set(table.column_names)
-    assert {"t", "robot", "x", "y", "theta", "x_odom", "v_left", "v_right", "R", "Phi",
-            "branch", "s0", "s15"} <= cols
+    assert {
+        "t",
+        "robot",
+        "x",
+        "y",
+        "theta",
+        "x_odom",
+        "v_left",
+        "v_right",
+        "R",
+        "Phi",
+        "branch",
+        "s0",
+        "s15",
+    } <= cols
     assert table.num_rows % 2 == 0
 
 
 def test_run_exits_1_when_a_robot_does_not_arrive(tmp_path: Path):
     p = tmp_path / "short.yaml"
-    p.write_text("name: short\ntime_limit: 2\nrobots:\n  - {name: R1, start: [0, 0], target: [90, 0]}\n")
+    p.write_text(
+        "name: short\ntime_limit: 2\nrobots:\n  - {name: R1, start: [0, 0], target: [90, 0]}\n"
+    )
     res = fuzzynav("run", str(p), "--out", str(tmp_path / "r"), "--no-figures", "--quiet")
     assert res.returncode == 1
     assert res.stdout == ""
@@ -70,8 +92,23 @@ def test_saved_log_reads_back_identically(tmp_path: Path):
     traj = run(load_scenario("paper-dynamic"), seed=0)
     save_run(traj, tmp_path)
     back = load_run(tmp_path)
-    for name in ("t", "pose", "odom", "wheels", "command", "readings", "R", "Phi", "phi",
-                 "Psi", "D", "branch", "special", "obstacles", "clearance"):
+    for name in (
+        "t",
+        "pose",
+        "odom",
+        "wheels",
+        "command",
+        "readings",
+        "R",
+        "Phi",
+        "phi",
+        "Psi",
+        "D",
+        "branch",
+        "special",
+        "obstacles",
+        "clearance",
+    ):
         assert np.array_equal(getattr(traj, name), getattr(back, name), equal_nan=True), name
     assert back.events == traj.events
     assert back.scenario == traj.scenario and back.config == traj.config
@@ -101,13 +138,22 @@ def test_atomic_open_never_leaves_a_half_written_file(tmp_path: Path):
     ("content", "args", "phrase"),
     [
         (None, ("run", "no/such/file.yaml"), "no/such/file.yaml"),
-        ("name: x\nrobots:\n  - {name: R1, start: [0, 0], target: [9, 9], radus: 3}\n",
-         ("check",), "did you mean 'radius'"),
+        (
+            "name: x\nrobots:\n  - {name: R1, start: [0, 0], target: [9, 9], radus: 3}\n",
+            ("check",),
+            "did you mean 'radius'",
+        ),
         ("name: x\nrobots: [\n", ("run",), "line"),
-        ("name: x\nrobots:\n  - {name: R1, start: [.nan, 0], target: [9, 9]}\n",
-         ("run",), "robots[0].start"),
-        ("name: x\nrobots:\n  - {name: R1, start: [0, 0], target: [9, 9], radius: -1}\n",
-         ("run",), "robots[0].radius"),
+        (
+            "name: x\nrobots:\n  - {name: R1, start: [.nan, 0], target: [9, 9]}\n",
+            ("run",),
+            "robots[0].start",
+        ),
+        (
+            "name: x\nrobots:\n  - {name: R1, start: [0, 0], target: [9, 9], radius: -1}\n",
+            ("run",),
+            "robots[0].radius",
+        ),
     ],
 )
 def test_bad_input_gives_one_line_and_exit_status_2(tmp_path, content, args, phrase):
@@ -147,3 +193,29 @@ def test_scenarios_check_and_controllers(capsys, tmp_path: Path):
     assert "NB" in capsys.readouterr().out
     assert main(["controllers", "plot", "--out", str(tmp_path)]) == 0
     assert (tmp_path / "oa_flc.png").is_file() and (tmp_path / "to_flc.png").is_file()
+
+
+@pytest.mark.parametrize(
+    ("args", "phrase"),
+    [
+        (("run", "paper-no-obstacles", "--seed", "-1"), "--seed: must be at least 0"),
+        (("run",), "required: scenario"),
+        (("frobnicate",), "invalid choice"),
+    ],
+)
+def test_usage_errors_are_one_line_with_status_2(args, phrase):
+    res = fuzzynav(*args)
+    assert res.returncode == 2
+    lines = res.stderr.strip().splitlines()
+    assert len(lines) == 1 and phrase in lines[0], res.stderr
+
+
+def test_output_folder_that_is_a_file_is_refused_before_running(tmp_path: Path):
+    f = tmp_path / "taken"
+    f.write_text("keep me")
+    res = fuzzynav("run", "paper-no-obstacles", "--out", str(f))
+    assert res.returncode == 2
+    assert res.stderr.strip().splitlines() == [
+        f"fuzzynav: error: {f}: --out: exists and is not a folder"
+    ]
+    assert f.read_text() == "keep me"

@@ -65,9 +65,7 @@ def test_robots_crossing_at_right_angles_pass(stagger):
     # R2 starts `stagger` units behind/ahead of the exactly simultaneous crossing. (The
     # exactly simultaneous one is mirror-symmetric about y = x: two identical deterministic
     # controllers can only break that tie by rounding, see docs/deviations.md.)
-    traj = run(
-        scenario([robot("R1", (0, 40), (80, 40)), robot("R2", (40, stagger), (40, 80))])
-    )
+    traj = run(scenario([robot("R1", (0, 40), (80, 40)), robot("R2", (40, stagger), (40, 80))]))
     assert_success(traj)
     assert (traj.branch == OA).any()
 

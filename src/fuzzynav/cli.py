@@ -116,7 +116,7 @@ def cmd_run(args: argparse.Namespace) -> int:
 
     scenario = load_scenario(args.scenario)
     config = load_config(args.config)
-    out = Path(args.out) if args.out else Path("runs") / scenario.name
+    out = _output_dir(Path(args.out) if args.out else Path("runs") / scenario.name)
     con = _console(args.quiet)
     bar = _DelayedProgress(f"{scenario.name}", enabled=not args.quiet)
     try:
@@ -158,7 +158,7 @@ def cmd_plot(args: argparse.Namespace) -> int:
 
     run_dir = Path(args.run_dir)
     traj = load_run(run_dir)
-    out = Path(args.out) if args.out else run_dir
+    out = _output_dir(Path(args.out) if args.out else run_dir)
     out.mkdir(parents=True, exist_ok=True)
     for p in _write_figures(traj, out):
         _console().print(f"wrote {p}")
@@ -190,8 +190,31 @@ def cmd_controllers(args: argparse.Namespace) -> int:
     return 0
 
 
+def _seed(text: str) -> int:
+    try:
+        value = int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected a whole number, got {text!r}") from None
+    if value < 0:
+        raise argparse.ArgumentTypeError(f"must be at least 0, got {value}")
+    return value
+
+
+class _Parser(argparse.ArgumentParser):
+    """An argument parser whose usage errors are one line, like every other error."""
+
+    def error(self, message: str) -> Any:
+        self.exit(2, f"{self.prog}: error: {message} (see `{self.prog} --help`)\n")
+
+
+def _output_dir(path: Path) -> Path:
+    if path.exists() and not path.is_dir():
+        raise InputError(str(path), "--out", "exists and is not a folder")
+    return path
+
+
 def build_parser() -> argparse.ArgumentParser:
-    p = argparse.ArgumentParser(
+    p = _Parser(
         prog="fuzzynav",
         description="Fuzzy-logic navigation of multiple mobile robots (Zhao & Lee, 2017).",
     )
@@ -201,7 +224,7 @@ def build_parser() -> argparse.ArgumentParser:
     r = sub.add_parser("run", help="simulate a scenario and write its run directory")
     r.add_argument("scenario", help="built-in name (see `fuzzynav scenarios`) or YAML path")
     r.add_argument("--out", "-o", help="run directory (default: runs/SCENARIO_NAME)")
-    r.add_argument("--seed", type=int, default=None, help="seed (default: the scenario's)")
+    r.add_argument("--seed", type=_seed, default=None, help="seed (default: the scenario's)")
     r.add_argument(
         "--config", default="default", help="built-in config name or YAML path (default: default)"
     )
@@ -236,6 +259,10 @@ def main(argv: Sequence[str] | None = None) -> int:
         return int(args.func(args))
     except InputError as err:
         print(f"fuzzynav: error: {err}", file=sys.stderr)
+        return 2
+    except OSError as err:  # e.g. an output folder that is a file, or not writable
+        where = err.filename if err.filename is not None else ""
+        print(f"fuzzynav: error: {where}: {err.strerror or err}", file=sys.stderr)
         return 2
     except KeyboardInterrupt:
         print("fuzzynav: interrupted", file=sys.stderr)
