@@ -219,3 +219,37 @@ def test_output_folder_that_is_a_file_is_refused_before_running(tmp_path: Path):
         f"fuzzynav: error: {f}: --out: exists and is not a folder"
     ]
     assert f.read_text() == "keep me"
+
+
+def test_run_files_get_ordinary_permissions(small: Path, tmp_path: Path):
+    import os
+
+    out = tmp_path / "run"
+    assert fuzzynav("run", str(small), "--out", str(out), "--no-figures").returncode == 0
+    umask = os.umask(0)
+    os.umask(umask)
+    for f in out.iterdir():
+        assert f.stat().st_mode & 0o777 == 0o666 & ~umask, f
+
+
+def test_animate_frames_and_replay_commands(small: Path, tmp_path: Path):
+    from PIL import Image
+
+    from fuzzynav.plot.animate import frame_times
+
+    out = tmp_path / "run"
+    res = fuzzynav("run", str(small), "--out", str(out), "--no-figures", "--replay")
+    assert res.returncode == 0, res.stderr
+    assert (out / "replay.html").stat().st_size > 10_000
+    res = fuzzynav("animate", str(out), "-o", str(tmp_path / "a.gif"), "--fps", "5", "--speed", "4")
+    assert res.returncode == 0, res.stderr
+    with Image.open(tmp_path / "a.gif") as gif:
+        n_frames = gif.n_frames
+    assert n_frames == len(frame_times(load_run(out), 5, 4.0))
+    res = fuzzynav("frames", str(out), "--times", "0,2,4", "-o", str(tmp_path / "f.png"))
+    assert res.returncode == 0, res.stderr
+    assert (tmp_path / "f.png").stat().st_size > 10_000
+    bad = fuzzynav("frames", str(out), "--times", "0,9999")
+    assert bad.returncode == 2 and "outside the run" in bad.stderr
+    bad = fuzzynav("animate", str(out), "-o", str(tmp_path / "a.avi"))
+    assert bad.returncode == 2 and len(bad.stderr.strip().splitlines()) == 1

@@ -24,9 +24,13 @@ def test_ci_runs_exactly_the_readme_test_command():
     commands = re.findall(r"```bash\n(.*?)\n```", README, flags=re.S)
     assert len(commands) >= 2
     test_command = commands[1].strip()
-    assert "pytest" in test_command
     ci = (ROOT / ".ci" / "run").read_text().splitlines()
     assert test_command in ci
+    # and the command installs the test dependencies and runs pytest
+    make = (ROOT / "Makefile").read_text()
+    target = make.split("\ntest:\n", 1)[1].split("\n\n", 1)[0]
+    assert "install-test-deps.sh" in target and ".[test]" in target
+    assert "python3 -m pytest" in target
     assert os.access(ROOT / ".ci" / "run", os.X_OK)
 
 

@@ -126,11 +126,145 @@ def cmd_run(args: argparse.Namespace) -> int:
     paths = save_run(traj, out)
     metrics = traj.metrics()
     figures = [] if args.no_figures else _write_figures(traj, out)
+    if args.animate:
+        figures.append(out / "run.gif")
+        _animate(traj, figures[-1], 20, 2.0, args.quiet)
+    if args.replay:
+        figures.append(out / "replay.html")
+        _replay(traj, figures[-1])
     con.print(_outcome_table(metrics))
     con.print(f"{'success' if metrics['success'] else 'FAILED'}: files in {out}/")
     for p in [*paths.values(), *figures]:
         con.print(f"  {p}")
     return 0 if metrics["success"] else 1
+
+
+class _FrameProgress:
+    """A progress bar over rendered frames (stderr, only on a terminal)."""
+
+    def __init__(self, label: str, enabled: bool) -> None:
+        self.enabled = enabled and sys.stderr.isatty()
+        self.label = label
+        self._progress: Any = None
+        self._task: Any = None
+
+    def __call__(self, done: int, total: int) -> None:
+        if not self.enabled:
+            return
+        if self._progress is None:
+            from rich.console import Console
+            from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn
+
+            self._progress = Progress(
+                TextColumn(self.label),
+                BarColumn(),
+                MofNCompleteColumn(),
+                console=Console(stderr=True),
+                transient=True,
+            )
+            self._progress.start()
+            self._task = self._progress.add_task(self.label, total=total)
+        self._progress.update(self._task, completed=done)
+
+    def close(self) -> None:
+        if self._progress is not None:
+            self._progress.stop()
+
+
+def _animate(traj: Any, path: Path, fps: int, speed: float, quiet: bool) -> int:
+    import matplotlib
+
+    matplotlib.use("Agg")
+    from fuzzynav.plot.animate import save_animation
+
+    if path.suffix.lower() not in (".gif", ".mp4"):
+        raise InputError(str(path), "-o", "the animation must be a .gif or an .mp4 file")
+    bar = _FrameProgress(f"rendering {path.name}", enabled=not quiet)
+    try:
+        return save_animation(traj, path, fps=fps, speed=speed, progress=bar)
+    finally:
+        bar.close()
+
+
+def _replay(traj: Any, path: Path) -> int:
+    from fuzzynav.replay import write_replay
+
+    return write_replay(traj, path)
+
+
+def cmd_animate(args: argparse.Namespace) -> int:
+    from fuzzynav.runlog import load_run
+
+    run_dir = Path(args.run_dir)
+    traj = load_run(run_dir)
+    out = Path(args.out) if args.out else run_dir / "run.gif"
+    n = _animate(traj, out, args.fps, args.speed, args.quiet)
+    _console(args.quiet).print(f"wrote {out} ({n} frames at {args.fps} fps, {args.speed}x)")
+    return 0
+
+
+def cmd_frames(args: argparse.Namespace) -> int:
+    import matplotlib
+
+    matplotlib.use("Agg")
+    from fuzzynav.plot.animate import auto_times, frame_grid
+    from fuzzynav.runlog import atomic_write, load_run
+
+    run_dir = Path(args.run_dir)
+    traj = load_run(run_dir)
+    if args.auto or not args.times:
+        times = auto_times(traj)
+    else:
+        times = args.times
+        end = float(traj.t[-1])
+        bad = [t for t in times if not 0.0 <= t <= end]
+        if bad:
+            raise InputError(None, "--times", f"{bad[0]} s is outside the run (0 to {end:.1f} s)")
+    out = Path(args.out) if args.out else run_dir / "frames.png"
+    fig = frame_grid(traj, times)
+    atomic_write(out, lambda p: fig.savefig(p, dpi=110, format="png"))
+    _console().print(f"wrote {out} ({len(times)} frames: {', '.join(f'{t:g}' for t in times)} s)")
+    return 0
+
+
+def cmd_replay(args: argparse.Namespace) -> int:
+    from fuzzynav.runlog import load_run
+
+    run_dir = Path(args.run_dir)
+    traj = load_run(run_dir)
+    out = Path(args.out) if args.out else run_dir / "replay.html"
+    size = _replay(traj, out)
+    _console().print(f"wrote {out} ({size / 1024:.0f} KiB, self-contained)")
+    return 0
+
+
+def _times(text: str) -> list[float]:
+    try:
+        values = [float(x) for x in text.split(",") if x.strip()]
+    except ValueError:
+        raise argparse.ArgumentTypeError(
+            f"expected times in seconds like 5,10,15; got {text!r}"
+        ) from None
+    if not values or any(v != v for v in values):
+        raise argparse.ArgumentTypeError(f"expected times in seconds like 5,10,15; got {text!r}")
+    return values
+
+
+def _positive(text: str) -> float:
+    try:
+        value = float(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected a number, got {text!r}") from None
+    if not value > 0 or value == float("inf"):
+        raise argparse.ArgumentTypeError(f"must be a finite number > 0, got {text}")
+    return value
+
+
+def _fps(text: str) -> int:
+    value = _seed(text)
+    if value < 1:
+        raise argparse.ArgumentTypeError(f"must be at least 1, got {value}")
+    return value
 
 
 def cmd_scenarios(args: argparse.Namespace) -> int:
@@ -229,6 +363,8 @@ def build_parser() -> argparse.ArgumentParser:
         "--config", default="default", help="built-in config name or YAML path (default: default)"
     )
     r.add_argument("--no-figures", action="store_true", help="write the log only")
+    r.add_argument("--animate", action="store_true", help="also write run.gif (20 fps, 2x)")
+    r.add_argument("--replay", action="store_true", help="also write replay.html")
     r.add_argument("--quiet", "-q", action="store_true", help="print nothing; use the exit status")
     r.set_defaults(func=cmd_run)
 
@@ -243,6 +379,26 @@ def build_parser() -> argparse.ArgumentParser:
     pl.add_argument("run_dir")
     pl.add_argument("--out", "-o", help="where to write the figures (default: RUN_DIR)")
     pl.set_defaults(func=cmd_plot)
+
+    an = sub.add_parser("animate", help="animate a saved run (GIF or MP4)")
+    an.add_argument("run_dir")
+    an.add_argument("--out", "-o", help="run.gif or run.mp4 (default: RUN_DIR/run.gif)")
+    an.add_argument("--fps", type=_fps, default=20, help="frames per second (whole)")
+    an.add_argument("--speed", type=_positive, default=1.0, help="simulated s per video s")
+    an.add_argument("--quiet", "-q", action="store_true")
+    an.set_defaults(func=cmd_animate)
+
+    fr = sub.add_parser("frames", help="a grid of snapshots of a saved run (Fig. 11 a-j)")
+    fr.add_argument("run_dir")
+    fr.add_argument("--times", type=_times, help="comma-separated times [s], e.g. 5,10,15")
+    fr.add_argument("--auto", action="store_true", help="pick the moments robots enter OA")
+    fr.add_argument("--out", "-o", help="PNG file (default: RUN_DIR/frames.png)")
+    fr.set_defaults(func=cmd_frames)
+
+    rp = sub.add_parser("replay", help="write a self-contained HTML replay of a saved run")
+    rp.add_argument("run_dir")
+    rp.add_argument("--out", "-o", help="HTML file (default: RUN_DIR/replay.html)")
+    rp.set_defaults(func=cmd_replay)
 
     ct = sub.add_parser("controllers", help="show or plot the fuzzy controllers")
     ct.add_argument("action", choices=["show", "plot"])

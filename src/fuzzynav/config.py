@@ -157,7 +157,7 @@ class Config(_Frozen):
     (0.1, 4.0, 15.0)
     """
 
-    name: str = "custom"
+    name: str = "default"
     description: str = ""
     dt: float = Field(0.1, gt=0, description="control period = sensor period [s]")
     robot: RobotParams = RobotParams()

@@ -58,7 +58,8 @@ class Trajectory:
     command : (T, N, 2) controller outputs [v_L, v_R, fractions of v_max in [-1, 1]]
     readings : (T, N, 16) sensor readings [units, from the robot's surface; range = no echo]
     R : (T, N) danger coefficient [s]; inf when nothing approaches
-    Phi : (T, N) bearing of the sensor attaining R [deg, robot frame, + left]
+    Phi : (T, N) the Phi given to OA-FLC [deg, robot frame, + left]: the bearing of the
+        sensor attaining R, or its replacement in a special situation (SPEC §6)
     phi : (T, N) estimated direction of the coming risk [deg, robot frame] (nan when unused)
     Psi : (T, N) heading error theta_hat - psi_t [deg, wrapped to [-180, 180)]
     D : (T, N) odometry distance to target [robot radii]

@@ -1,0 +1,378 @@
+"""The replay page in a real headless browser (Debian's chromium, driven by Playwright).
+
+The page is loaded from ``file://``; every test fails on a console error, a page error or
+any request other than the page itself. Robots are clicked at the screen position of
+their *logged* world position, mapped through the page's view transform.
+
+Skipped only when ``/usr/bin/chromium`` or Playwright for Python is missing (CI installs
+both: ``scripts/install-test-deps.sh`` and the ``test`` extra).
+"""
+
+from __future__ import annotations
+
+import base64
+import contextlib
+import math
+import os
+import sys
+from collections.abc import Iterator
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import pytest
+
+from fuzzynav.io import load_scenario
+from fuzzynav.kinematics import body_center
+from fuzzynav.replay import FIELD_DECIMALS, replay_html, write_replay
+from fuzzynav.scenario import Scenario
+from fuzzynav.simulate import run
+from fuzzynav.trajectory import BRANCHES, OA, SPECIAL_SITUATIONS, Trajectory
+
+CHROMIUM = Path("/usr/bin/chromium")
+CHROMIUM_ARGS = [
+    "--headless=new",
+    "--no-sandbox",
+    "--disable-gpu",
+    "--disable-background-networking",
+    "--disable-component-update",
+    "--disable-sync",
+    "--no-first-run",
+    "--disable-quic",
+]
+VIEWPORT = {"width": 1280, "height": 800}
+
+
+def _missing() -> str | None:
+    if not (CHROMIUM.is_file() and os.access(CHROMIUM, os.X_OK)):
+        return f"{CHROMIUM} is missing (install Debian's chromium: scripts/install-test-deps.sh)"
+    try:
+        import playwright.sync_api  # noqa: F401
+    except ImportError as exc:
+        return f"Playwright for Python is missing ({exc}); pip install playwright"
+    return None
+
+
+SKIP_REASON = _missing()
+if SKIP_REASON:
+    print(f"tests/test_replay_browser.py skipped: {SKIP_REASON}", file=sys.stderr)
+pytestmark = pytest.mark.skipif(SKIP_REASON is not None, reason=f"{SKIP_REASON}")
+
+
+def short_scenario() -> Scenario:
+    """Two robots, a static and a moving obstacle and a wall; both arrive within 22 s."""
+    return Scenario(
+        name="replay-short",
+        time_limit=30,
+        arena={"width": 60, "height": 40},
+        robots=[
+            {"name": "A", "start": (5, 20), "target": (55, 20)},
+            {"name": "B", "start": (30, 4), "target": (30, 36)},
+        ],
+        static_obstacles=[{"name": "S1", "center": (20, 20), "radius": 3}],
+        moving_obstacles=[
+            {"name": "M1", "radius": 3, "vertices": [(45, 5), (45, 35)], "speeds": [0.4]}
+        ],
+        walls=[{"name": "W1", "a": (1, 2), "b": (1, 12)}],
+    )
+
+
+@pytest.fixture(scope="module")
+def traj() -> Trajectory:
+    return run(short_scenario())
+
+
+@pytest.fixture(scope="module")
+def replay_file(traj: Trajectory, tmp_path_factory: pytest.TempPathFactory) -> Path:
+    path = tmp_path_factory.mktemp("replay") / "replay.html"
+    write_replay(traj, path)
+    return path
+
+
+@pytest.fixture(scope="module")
+def browser() -> Iterator[Any]:
+    from playwright.sync_api import sync_playwright
+
+    with sync_playwright() as p:
+        b = p.chromium.launch(executable_path=str(CHROMIUM), args=CHROMIUM_ARGS)
+        yield b
+        b.close()
+
+
+class Page:
+    """A loaded replay page and what it logged."""
+
+    def __init__(self, page: Any, url: str) -> None:
+        self.page = page
+        self.url = url
+        self.errors: list[str] = []
+        self.requests: list[str] = []
+        page.on("console", self._console)
+        page.on("pageerror", lambda exc: self.errors.append(f"page error: {exc}"))
+        page.on("request", lambda req: self.requests.append(req.url))
+
+    def _console(self, msg: Any) -> None:
+        if msg.type in ("error", "warning") or "Content Security Policy" in msg.text:
+            self.errors.append(f"console {msg.type}: {msg.text}")
+
+    def load(self) -> dict[str, Any]:
+        self.page.goto(self.url)
+        return self.js("window.fuzzynavReplay.ready")
+
+    def js(self, expression: str, arg: Any = None) -> Any:
+        return self.page.evaluate(expression, arg)
+
+    def hook(self, call: str) -> Any:
+        return self.page.evaluate(f"window.fuzzynavReplay.{call}")
+
+    def canvas_png(self, element_id: str = "view") -> bytes:
+        url = self.js(f"document.getElementById('{element_id}').toDataURL('image/png')")
+        return base64.b64decode(url.split(",", 1)[1])
+
+    def slide_to(self, row: int) -> None:
+        """Move the time slider (trajectory row = slider position at stride 1)."""
+        self.page.locator("#slider").fill(str(row))
+
+    def check_clean(self) -> None:
+        assert not self.errors, self.errors
+        assert all(u == self.url for u in self.requests), self.requests
+
+
+@contextlib.contextmanager
+def _open(browser: Any, path: Path) -> Iterator[Page]:
+    context = browser.new_context(viewport=VIEWPORT, device_scale_factor=1)
+    try:
+        p = Page(context.new_page(), path.as_uri())
+        yield p
+        p.check_clean()
+    finally:
+        context.close()
+
+
+@pytest.fixture
+def page(browser: Any, replay_file: Path) -> Iterator[Page]:
+    with _open(browser, replay_file) as p:
+        yield p
+
+
+def _expected(value: float, decimals: int) -> str:
+    """What the panel shows for a logged value: the quantised code with its decimals."""
+    if math.isnan(value):
+        return "\u2014"
+    if math.isinf(value):
+        return "\u221e" if value > 0 else "-\u221e"
+    code = int(np.rint(value * 10**decimals))
+    return f"{code / 10**decimals:.{decimals}f}"
+
+
+def _expected_panel(traj: Trajectory, k: int, i: int) -> dict[str, str]:
+    heading = (math.degrees(traj.pose[k, i, 2]) + 180.0) % 360.0 - 180.0
+    return {
+        "R": _expected(traj.R[k, i], FIELD_DECIMALS["R"]),
+        "Phi": _expected(traj.Phi[k, i], FIELD_DECIMALS["Phi"]),
+        "phi": _expected(traj.phi[k, i], FIELD_DECIMALS["phi"]),
+        "Psi": _expected(traj.Psi[k, i], FIELD_DECIMALS["Psi"]),
+        "D": _expected(traj.D[k, i], FIELD_DECIMALS["D"]),
+        "clearance": _expected(traj.clearance[k, i], FIELD_DECIMALS["clearance"]),
+        "x": _expected(traj.pose[k, i, 0], FIELD_DECIMALS["position"]),
+        "y": _expected(traj.pose[k, i, 1], FIELD_DECIMALS["position"]),
+        "theta": _expected(heading, FIELD_DECIMALS["heading"]),
+        "vL": _expected(traj.wheels[k, i, 0], FIELD_DECIMALS["wheels"]),
+        "vR": _expected(traj.wheels[k, i, 1], FIELD_DECIMALS["wheels"]),
+        "branch": BRANCHES[traj.branch[k, i]],
+        "special": SPECIAL_SITUATIONS[traj.special[k, i]],
+    }
+
+
+def _click_robot(p: Page, traj: Trajectory, k: int, i: int) -> None:
+    centre = body_center(traj.pose[k], traj.config.robot.axle_offset)[i]
+    x, y = p.hook(f"worldToScreen({centre[0]}, {centre[1]})")
+    p.page.mouse.click(x, y)
+
+
+def _interesting_tick(traj: Trajectory, i: int) -> int:
+    """A row where robot i avoids with a finite R and a risk direction, far from others."""
+    n = traj.n_robots
+    for k in range(traj.t.shape[0]):
+        others = [j for j in range(n) if j != i]
+        far = all(np.hypot(*(traj.pose[k, i, :2] - traj.pose[k, j, :2])) > 12 for j in others)
+        if traj.branch[k, i] == OA and np.isfinite(traj.R[k, i]) and far:
+            if np.isfinite(traj.phi[k, i]):
+                return k
+    raise AssertionError("no interesting tick in the test run")
+
+
+# -- tests -------------------------------------------------------------------------------
+
+
+def test_loads_without_errors(page: Page, traj: Trajectory):
+    info = page.load()
+    n_rows = traj.t.shape[0]
+    assert info == {"rows": n_rows, "nRows": n_rows, "robots": 2, "stride": 1}
+    assert page.js("document.getElementById('status').hidden") is True
+    assert page.page.locator("#slider").get_attribute("max") == str(n_rows - 1)
+    assert page.page.locator("#panel").is_hidden()
+    assert page.page.locator("#clock").inner_text() == "t = 0.0 s"
+    assert page.page.locator("#robot-list li").count() == 2
+    assert page.page.locator("#event-list li").count() == len(traj.events)
+
+
+def test_slider_changes_the_drawn_frame(page: Page, traj: Trajectory):
+    page.load()
+    a, b = 40, 120
+    page.slide_to(a)
+    assert page.hook("tick()") == a
+    frame_a = page.canvas_png()
+    page.slide_to(b)
+    assert page.hook("tick()") == b
+    assert page.page.locator("#clock").inner_text() == f"t = {traj.t[b]:.1f} s"
+    assert page.page.locator("#tick-label").inner_text() == f"tick {b} / {traj.t.shape[0] - 1}"
+    frame_b = page.canvas_png()
+    page.slide_to(a)
+    frame_a_again = page.canvas_png()
+    assert frame_a != frame_b
+    assert frame_a == frame_a_again
+    # the slider also moves with the keyboard, one tick at a time
+    page.page.locator("#slider").focus()
+    page.page.keyboard.press("ArrowRight")
+    assert page.hook("tick()") == a + 1
+    assert page.canvas_png() != frame_a
+
+
+def test_clicking_a_robot_shows_its_values_live(page: Page, traj: Trajectory):
+    page.load()
+    i = 0
+    k = _interesting_tick(traj, i)
+    page.slide_to(k)
+    _click_robot(page, traj, k, i)
+    assert page.hook("selected()") == i
+    assert page.page.locator("#panel").is_visible()
+    assert page.page.locator("#panel-title").inner_text() == traj.robot_names[i]
+    shown = page.hook("panelValues()")
+    assert shown == _expected_panel(traj, k, i)
+    # every number is the logged value to the digits shown
+    for name, decimals in (("R", 2), ("Phi", 1), ("Psi", 1), ("D", 2)):
+        logged = getattr(traj, name)[k, i]
+        assert abs(float(shown[name]) - logged) <= 0.5 * 10**-decimals + 1e-9, name
+    polar_k, wheels_k = page.canvas_png("polar"), page.canvas_png("wheels")
+
+    # live: the panel follows the clock
+    k2 = k + 25
+    page.slide_to(k2)
+    assert page.hook("panelValues()") == _expected_panel(traj, k2, i)
+    assert page.canvas_png("polar") != polar_k  # other readings
+    assert page.canvas_png("wheels") != wheels_k  # the cursor moved
+
+    # clicking the other robot switches the panel; clicking empty ground closes it
+    _click_robot(page, traj, k2, 1)
+    assert page.hook("selected()") == 1
+    assert page.hook("panelValues()") == _expected_panel(traj, k2, 1)
+    x, y = page.hook("worldToScreen(58, 38)")
+    page.page.mouse.click(x, y)
+    assert page.hook("selected()") == -1
+    assert page.page.locator("#panel").is_hidden()
+
+
+def test_play_advances_time_and_pause_stops_it(page: Page, traj: Trajectory):
+    page.load()
+    page.slide_to(0)
+    page.page.click("#play")
+    assert page.hook("playing()") is True
+    page.page.wait_for_function("() => window.fuzzynavReplay.tick() >= 5", timeout=5000)
+    page.page.click("#play")
+    assert page.hook("playing()") is False
+    stopped = page.hook("tick()")
+    page.page.wait_for_timeout(300)
+    assert page.hook("tick()") == stopped
+    assert page.page.locator("#slider").input_value() == str(stopped)
+
+    # 8x: the last 6 s of the run take 0.75 s, and play stops at the end
+    last = traj.t.shape[0] - 1
+    page.slide_to(last - 60)
+    page.page.select_option("#speed", "8")
+    assert page.hook("speed()") == 8
+    page.page.click("#play")
+    page.page.wait_for_timeout(400)
+    assert page.hook("time()") > traj.t[last - 60] + 1.5  # at 1x it would be 0.4 s
+    page.page.wait_for_function("() => !window.fuzzynavReplay.playing()", timeout=10000)
+    assert page.hook("tick()") == last
+    assert page.hook("time()") == traj.t[last]
+
+
+def test_wheel_zooms_about_the_cursor_and_drag_pans(page: Page):
+    page.load()
+    box = page.page.locator("#view").bounding_box()
+    # whole pixels: mouse events carry integer client coordinates
+    cx, cy = round(box["x"] + box["width"] * 0.3), round(box["y"] + box["height"] * 0.6)
+    before = page.hook(f"screenToWorld({cx}, {cy})")
+    scale = page.hook("view()")["scale"]
+    page.page.mouse.move(cx, cy)
+    page.page.mouse.wheel(0, -240)
+    page.page.wait_for_function(f"() => window.fuzzynavReplay.view().scale > {scale}")
+    after = page.hook(f"screenToWorld({cx}, {cy})")
+    np.testing.assert_allclose(after, before, atol=1e-6)
+
+    origin = page.hook("worldToScreen(10, 10)")
+    frame = page.canvas_png()
+    page.page.mouse.move(cx, cy)
+    page.page.mouse.down()
+    page.page.mouse.move(cx + 20, cy + 12, steps=4)
+    page.page.mouse.move(cx + 40, cy + 25, steps=4)
+    page.page.mouse.up()
+    moved = page.hook("worldToScreen(10, 10)")
+    np.testing.assert_allclose(np.subtract(moved, origin), [40, 25], atol=0.5)
+    assert page.hook("selected()") == -1  # a drag is not a click
+    assert page.canvas_png() != frame
+    page.page.click("#fit")
+    assert page.hook("view()")["scale"] < scale * 1.01
+
+
+def test_screenshot_with_a_panel_open(page: Page, traj: Trajectory, tmp_path: Path):
+    page.load()
+    k = _interesting_tick(traj, 0)
+    page.slide_to(k)
+    _click_robot(page, traj, k, 0)
+    assert page.page.locator("#panel").is_visible()
+    out = tmp_path / "replay.png"
+    page.page.screenshot(path=str(out))
+    png = out.read_bytes()
+    assert png[:8] == b"\x89PNG\r\n\x1a\n"
+    width, height = int.from_bytes(png[16:20], "big"), int.from_bytes(png[20:24], "big")
+    assert (width, height) == (VIEWPORT["width"], VIEWPORT["height"])
+
+
+def test_a_decimated_page_shows_the_rows_it_kept(browser: Any, traj: Trajectory, tmp_path: Path):
+    path = tmp_path / "decimated.html"
+    full = len(replay_html(traj, max_bytes=None).encode())
+    write_replay(traj, path, max_bytes=full - 1)
+    with _open(browser, path) as p:
+        info = p.load()
+        stride = info["stride"]
+        assert stride > 1 and info["nRows"] == traj.t.shape[0]
+        rows = p.hook("rows()")
+        assert rows[0] == 0 and rows[-1] == traj.t.shape[0] - 1
+        k = 5 * stride + 1  # not kept: the page shows the kept row before it
+        assert p.hook(f"setTick({k})") == 5 * stride
+        p.hook("selectRobot(0)")
+        assert p.hook("panelValues()") == _expected_panel(traj, 5 * stride, 0)
+        assert f"1 row in {stride}" in p.page.locator("#run-info").inner_text()
+
+
+@pytest.mark.parametrize("name", ["paper-dynamic", "paper-no-obstacles"])
+def test_paper_scenario_pages_in_the_browser(browser: Any, tmp_path: Path, name: str):
+    traj = run(load_scenario(name))
+    path = tmp_path / f"{name}.html"
+    size = write_replay(traj, path)
+    print(f"{name} replay: {size} bytes")
+    with _open(browser, path) as p:
+        info = p.load()
+        assert info["rows"] == traj.t.shape[0] == info["nRows"]
+        k = traj.t.shape[0] // 2
+        p.hook(f"setTick({k})")
+        assert p.hook("tick()") == k
+        for i in range(traj.n_robots):
+            p.hook(f"selectRobot({i})")
+            assert p.hook("panelValues()") == _expected_panel(traj, k, i)
+        p.hook("play()")
+        p.page.wait_for_function(f"() => window.fuzzynavReplay.tick() > {k}", timeout=5000)
+        p.hook("pause()")
