@@ -15,6 +15,7 @@ from fuzzynav.cli import main
 from fuzzynav.io import load_scenario
 from fuzzynav.runlog import atomic_open, load_run, save_run
 from fuzzynav.simulate import run
+from fuzzynav.trajectory import ARRAY_FIELDS
 
 SMALL = """\
 name: small
@@ -92,23 +93,7 @@ def test_saved_log_reads_back_identically(tmp_path: Path):
     traj = run(load_scenario("paper-dynamic"), seed=0)
     save_run(traj, tmp_path)
     back = load_run(tmp_path)
-    for name in (
-        "t",
-        "pose",
-        "odom",
-        "wheels",
-        "command",
-        "readings",
-        "R",
-        "Phi",
-        "phi",
-        "Psi",
-        "D",
-        "branch",
-        "special",
-        "obstacles",
-        "clearance",
-    ):
+    for name in ARRAY_FIELDS:
         assert np.array_equal(getattr(traj, name), getattr(back, name), equal_nan=True), name
     assert back.events == traj.events
     assert back.scenario == traj.scenario and back.config == traj.config

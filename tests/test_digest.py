@@ -19,25 +19,9 @@ import pytest
 
 from fuzzynav.io import load_config, load_scenario
 from fuzzynav.simulate import run
+from fuzzynav.trajectory import ARRAY_FIELDS
 
 STORE = Path(__file__).parent / "data" / "log_digests.json"
-FIELDS = (
-    "t",
-    "pose",
-    "odom",
-    "wheels",
-    "command",
-    "readings",
-    "R",
-    "Phi",
-    "phi",
-    "Psi",
-    "D",
-    "branch",
-    "special",
-    "obstacles",
-    "clearance",
-)
 CASES = [
     (name, config, seed)
     for name in ("paper-no-obstacles", "paper-static", "paper-dynamic")
@@ -48,7 +32,7 @@ CASES = [
 def digest(name: str, config: str, seed: int) -> str:
     traj = run(load_scenario(name), load_config(config), seed=seed)
     h = hashlib.sha256()
-    for field in FIELDS:
+    for field in ARRAY_FIELDS:
         a = np.ascontiguousarray(getattr(traj, field))
         h.update(field.encode())
         h.update(str(a.shape).encode())

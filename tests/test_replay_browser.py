@@ -21,11 +21,11 @@ from typing import Any
 
 import numpy as np
 import pytest
+from test_replay import short_scenario  # the same short run as the pure-Python tests
 
 from fuzzynav.io import load_scenario
 from fuzzynav.kinematics import body_center
 from fuzzynav.replay import FIELD_DECIMALS, replay_html, write_replay
-from fuzzynav.scenario import Scenario
 from fuzzynav.simulate import run
 from fuzzynav.trajectory import BRANCHES, OA, SPECIAL_SITUATIONS, Trajectory
 
@@ -57,24 +57,6 @@ SKIP_REASON = _missing()
 if SKIP_REASON:
     print(f"tests/test_replay_browser.py skipped: {SKIP_REASON}", file=sys.stderr)
 pytestmark = pytest.mark.skipif(SKIP_REASON is not None, reason=f"{SKIP_REASON}")
-
-
-def short_scenario() -> Scenario:
-    """Two robots, a static and a moving obstacle and a wall; both arrive within 22 s."""
-    return Scenario(
-        name="replay-short",
-        time_limit=30,
-        arena={"width": 60, "height": 40},
-        robots=[
-            {"name": "A", "start": (5, 20), "target": (55, 20)},
-            {"name": "B", "start": (30, 4), "target": (30, 36)},
-        ],
-        static_obstacles=[{"name": "S1", "center": (20, 20), "radius": 3}],
-        moving_obstacles=[
-            {"name": "M1", "radius": 3, "vertices": [(45, 5), (45, 35)], "speeds": [0.4]}
-        ],
-        walls=[{"name": "W1", "a": (1, 2), "b": (1, 12)}],
-    )
 
 
 @pytest.fixture(scope="module")

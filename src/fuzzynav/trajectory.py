@@ -27,6 +27,26 @@ TO, OA, OA_SPECIAL, ARRIVED, COLLIDED = range(len(BRANCHES))
 SPECIAL_SITUATIONS: tuple[str, ...] = ("none", "ahead", "right", "left", "astern")
 
 
+#: Names of the per-tick arrays of a :class:`Trajectory`, in a fixed order.
+ARRAY_FIELDS: tuple[str, ...] = (
+    "t",
+    "pose",
+    "odom",
+    "wheels",
+    "command",
+    "readings",
+    "R",
+    "Phi",
+    "phi",
+    "Psi",
+    "D",
+    "branch",
+    "special",
+    "obstacles",
+    "clearance",
+)
+
+
 @dataclass(frozen=True)
 class Event:
     """Something that happened to one robot at one time.
