@@ -107,12 +107,10 @@ def run(
         "obstacles": np.zeros((rows, m, 2)),
     }
     events: list[Event] = []
-    _check(state, layout, scenario, cfg, events)
+    centers, disk_c, disk_r, clear = _check(state, layout, scenario, cfg, events)
 
     k = 0
     while True:
-        centers = body_center(state.pose, rob.axle_offset)
-        disk_c, disk_r = layout.disks(centers, state.moving)
         readings, _ = read_sensors(
             centers,
             state.pose[:, 2],
@@ -126,7 +124,6 @@ def run(
             rngs=sensor_rngs if noisy_sensors else None,
         )
         active = state.active
-        clear, _ = clearances(centers, layout, disk_c, disk_r)
         log["pose"][k] = state.pose
         log["odom"][k] = state.odom
         log["readings"][k] = readings
@@ -173,7 +170,7 @@ def run(
         k += 1
         state.time = round(k * dt, 9)
         state.moving = layout.motion.positions(state.time)
-        _check(state, layout, scenario, cfg, events)
+        centers, disk_c, disk_r, clear = _check(state, layout, scenario, cfg, events)
         if progress is not None:
             progress(state.time, scenario.time_limit)
 
@@ -195,8 +192,12 @@ def run(
 
 def _check(
     state: WorldState, layout: Layout, scenario: Scenario, cfg: Config, events: list[Event]
-) -> None:
-    """Record new collisions and arrivals at the current state (mutates ``state``)."""
+) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    """Record new collisions and arrivals at the current state (mutates ``state``).
+
+    Returns the robots' body centres (N, 2), all disks (centres (B, 2), radii (B,)) and
+    the clearances (N,) at this state, which the next tick senses and logs.
+    """
     centers = body_center(state.pose, cfg.robot.axle_offset)
     disk_c, disk_r = layout.disks(centers, state.moving)
     gap, nearest = clearances(centers, layout, disk_c, disk_r)
@@ -210,3 +211,4 @@ def _check(
     for i in np.flatnonzero((dist <= cfg.navigator.goal_tolerance) & state.active):
         events.append(Event(state.time, scenario.robots[i].name, "arrived"))
         state.arrived[i] = True
+    return centers, disk_c, disk_r, gap
