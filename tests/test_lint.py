@@ -16,6 +16,9 @@ ROOT = Path(__file__).resolve().parent.parent
 def test_ruff(args):
     ruff = shutil.which("ruff") or str(Path(sys.executable).parent / "ruff")
     res = subprocess.run(
-        [ruff, *args, "src", "tests", "scripts"], cwd=ROOT, capture_output=True, text=True
+        [ruff, *args, "src", "tests", "scripts", "benchmarks"],
+        cwd=ROOT,
+        capture_output=True,
+        text=True,
     )
     assert res.returncode == 0, res.stdout + res.stderr
