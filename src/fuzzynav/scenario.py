@@ -22,6 +22,7 @@ from pydantic import (
 from pydantic_core import PydanticCustomError
 
 from fuzzynav.errors import FieldError
+from fuzzynav.geometry import point_segment_distance as _segment_distances
 
 __all__ = [
     "ArenaSpec",
@@ -251,7 +252,7 @@ class Scenario(_Frozen):
                         f"sum to {_num(r + mob.radius)})",
                     )
             for wall_path, wall in walls:
-                d = point_segment_distance(robot.start, wall.a, wall.b)
+                d = _wall_distance(robot.start, wall)
                 if d < r:
                     raise FieldError(
                         where,
@@ -279,7 +280,7 @@ class Scenario(_Frozen):
                         f"to {_num(r + obs.radius)})",
                     )
             for wall_path, wall in walls:
-                d = point_segment_distance(robot.target, wall.a, wall.b)
+                d = _wall_distance(robot.target, wall)
                 if d < r:
                     raise FieldError(
                         where,
@@ -292,7 +293,8 @@ class Scenario(_Frozen):
 def point_segment_distance(
     p: tuple[float, float], a: tuple[float, float], b: tuple[float, float]
 ) -> float:
-    """Distance from point ``p`` to the segment ``a``–``b`` [units].
+    """Distance from point ``p`` to the segment ``a``–``b`` [units]: the scalar form of
+    :func:`fuzzynav.geometry.point_segment_distance`.
 
     Examples
     --------
@@ -301,12 +303,11 @@ def point_segment_distance(
     >>> point_segment_distance((3, 4), (0, 0), (0, 0))
     5.0
     """
-    dx, dy = b[0] - a[0], b[1] - a[1]
-    length2 = dx * dx + dy * dy
-    t = 0.0
-    if length2 > 0:
-        t = max(0.0, min(1.0, ((p[0] - a[0]) * dx + (p[1] - a[1]) * dy) / length2))
-    return math.hypot(p[0] - a[0] - t * dx, p[1] - a[1] - t * dy)
+    return float(_segment_distances([p], [a], [b])[0, 0])
+
+
+def _wall_distance(p: tuple[float, float], wall: WallSpec) -> float:
+    return point_segment_distance(p, wall.a, wall.b)
 
 
 def _num(x: float) -> str:
