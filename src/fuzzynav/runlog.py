@@ -53,41 +53,42 @@ def _file_mode(path: Path) -> int:
 
 
 @contextlib.contextmanager
-def atomic_open(path: Path, mode: str = "w") -> Iterator[IO[Any]]:
-    """Open a temporary file next to ``path``; on success rename it to ``path``.
+def _replacing(path: Path) -> Iterator[Path]:
+    """Yield a temporary path next to ``path``; on success rename it to ``path``.
 
-    On an exception (or interruption) the temporary file is removed and ``path``
-    is left as it was. A replaced file keeps its permissions; a new one gets those a
-    plain ``open()`` would give (``mkstemp``'s private 0600 is not kept).
+    On an exception (or interruption) the temporary file is removed and ``path`` is
+    left as it was. A replaced file keeps its permissions; a new one gets those a plain
+    ``open()`` would give (``mkstemp``'s private 0600 is not kept).
     """
-    path = Path(path)
-    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent)
-    try:
-        with os.fdopen(fd, mode) as fh:
-            yield fh
-            fh.flush()
-            os.fsync(fh.fileno())
-        os.chmod(tmp, _file_mode(path))
-        os.replace(tmp, path)
-    except BaseException:
-        with contextlib.suppress(FileNotFoundError):
-            os.unlink(tmp)
-        raise
-
-
-def atomic_write(path: Path, writer: Callable[[Path], None]) -> None:
-    """Call ``writer(tmp_path)`` and rename the result to ``path`` atomically."""
     path = Path(path)
     fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent)
     os.close(fd)
     try:
-        writer(Path(tmp))
+        yield Path(tmp)
         os.chmod(tmp, _file_mode(path))
         os.replace(tmp, path)
     except BaseException:
         with contextlib.suppress(FileNotFoundError):
             os.unlink(tmp)
         raise
+
+
+@contextlib.contextmanager
+def atomic_open(path: Path, mode: str = "w") -> Iterator[IO[Any]]:
+    """Open a temporary file next to ``path``; on success rename it to ``path``.
+
+    An interrupted write leaves ``path`` as it was (see :func:`_replacing`).
+    """
+    with _replacing(path) as tmp, open(tmp, mode) as fh:
+        yield fh
+        fh.flush()
+        os.fsync(fh.fileno())
+
+
+def atomic_write(path: Path, writer: Callable[[Path], None]) -> None:
+    """Call ``writer(tmp_path)`` and rename the result to ``path`` atomically."""
+    with _replacing(path) as tmp:
+        writer(tmp)
 
 
 def trajectory_table(traj: Trajectory) -> pa.Table:
