@@ -24,18 +24,20 @@ def _console(quiet: bool = False) -> Any:
     return Console(quiet=quiet, highlight=False)
 
 
-class _DelayedProgress:
-    """A progress bar that appears only once a run has taken more than ``delay`` s."""
+class _Progress:
+    """A progress bar on stderr (only on a terminal) that appears once the work has
+    taken more than ``delay`` seconds; called as ``bar(done, total)``."""
 
-    def __init__(self, label: str, enabled: bool, delay: float = 1.0) -> None:
+    def __init__(self, label: str, enabled: bool, *, delay: float = 0.0, amount: str) -> None:
         self.label = label
         self.enabled = enabled and sys.stderr.isatty()
         self.delay = delay
+        self.amount = amount  # rich format of the done/total column
         self.start = time.perf_counter()
         self._progress: Any = None
         self._task: Any = None
 
-    def __call__(self, sim_time: float, limit: float) -> None:
+    def __call__(self, done: float, total: float) -> None:
         if not self.enabled:
             return
         if self._progress is None:
@@ -47,14 +49,14 @@ class _DelayedProgress:
             self._progress = Progress(
                 TextColumn("{task.description}"),
                 BarColumn(),
-                TextColumn("{task.completed:.1f}/{task.total:.0f} s simulated"),
+                TextColumn(self.amount),
                 TimeRemainingColumn(),
                 console=Console(stderr=True),
                 transient=True,
             )
             self._progress.start()
-            self._task = self._progress.add_task(self.label, total=limit)
-        self._progress.update(self._task, completed=sim_time)
+            self._task = self._progress.add_task(self.label, total=total)
+        self._progress.update(self._task, completed=done)
 
     def close(self) -> None:
         if self._progress is not None:
@@ -118,7 +120,12 @@ def cmd_run(args: argparse.Namespace) -> int:
     config = load_config(args.config)
     out = _output_dir(Path(args.out) if args.out else Path("runs") / scenario.name)
     con = _console(args.quiet)
-    bar = _DelayedProgress(f"{scenario.name}", enabled=not args.quiet)
+    bar = _Progress(
+        scenario.name,
+        enabled=not args.quiet,
+        delay=1.0,
+        amount="{task.completed:.1f}/{task.total:.0f} s simulated",
+    )
     try:
         traj = run(scenario, config, seed=args.seed, progress=bar)
     finally:
@@ -139,38 +146,6 @@ def cmd_run(args: argparse.Namespace) -> int:
     return 0 if metrics["success"] else 1
 
 
-class _FrameProgress:
-    """A progress bar over rendered frames (stderr, only on a terminal)."""
-
-    def __init__(self, label: str, enabled: bool) -> None:
-        self.enabled = enabled and sys.stderr.isatty()
-        self.label = label
-        self._progress: Any = None
-        self._task: Any = None
-
-    def __call__(self, done: int, total: int) -> None:
-        if not self.enabled:
-            return
-        if self._progress is None:
-            from rich.console import Console
-            from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn
-
-            self._progress = Progress(
-                TextColumn(self.label),
-                BarColumn(),
-                MofNCompleteColumn(),
-                console=Console(stderr=True),
-                transient=True,
-            )
-            self._progress.start()
-            self._task = self._progress.add_task(self.label, total=total)
-        self._progress.update(self._task, completed=done)
-
-    def close(self) -> None:
-        if self._progress is not None:
-            self._progress.stop()
-
-
 def _animate(traj: Any, path: Path, fps: int, speed: float, quiet: bool) -> int:
     import matplotlib
 
@@ -179,7 +154,11 @@ def _animate(traj: Any, path: Path, fps: int, speed: float, quiet: bool) -> int:
 
     if path.suffix.lower() not in (".gif", ".mp4"):
         raise InputError(str(path), "-o", "the animation must be a .gif or an .mp4 file")
-    bar = _FrameProgress(f"rendering {path.name}", enabled=not quiet)
+    bar = _Progress(
+        f"rendering {path.name}",
+        enabled=not quiet,
+        amount="{task.completed:.0f}/{task.total:.0f} frames",
+    )
     try:
         return save_animation(traj, path, fps=fps, speed=speed, progress=bar)
     finally:
