@@ -238,3 +238,16 @@ def test_animate_frames_and_replay_commands(small: Path, tmp_path: Path):
     assert bad.returncode == 2 and "outside the run" in bad.stderr
     bad = fuzzynav("animate", str(out), "-o", str(tmp_path / "a.avi"))
     assert bad.returncode == 2 and len(bad.stderr.strip().splitlines()) == 1
+
+
+@pytest.mark.parametrize(
+    ("flc", "phrase"), [("nope.yaml", "No such file"), ("broken.yaml", "invalid YAML")]
+)
+def test_bad_controller_file_in_a_config_is_one_line(small: Path, tmp_path: Path, flc, phrase):
+    (tmp_path / "broken.yaml").write_text("name: [\n")
+    cfg = tmp_path / "cfg.yaml"
+    cfg.write_text(f"navigator:\n  oa_flc: {tmp_path / flc}\n")
+    res = fuzzynav("run", str(small), "--config", str(cfg))
+    assert res.returncode == 2 and "Traceback" not in res.stderr
+    lines = res.stderr.strip().splitlines()
+    assert len(lines) == 1 and "navigator.oa_flc" in lines[0] and phrase in lines[0]

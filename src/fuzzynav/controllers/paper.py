@@ -305,8 +305,17 @@ class PaperNavigator:
 
 @register_controller("fuzzy")
 def _make_paper_navigator(config: Config) -> PaperNavigator:
+    from fuzzynav.errors import InputError
     from fuzzynav.fuzzy.yaml_io import load_system
 
-    return PaperNavigator(
-        config, load_system(config.navigator.oa_flc), load_system(config.navigator.to_flc)
-    )
+    systems = []
+    for field in ("oa_flc", "to_flc"):
+        source = getattr(config.navigator, field)
+        try:
+            systems.append(load_system(source))
+        except OSError as exc:
+            raise InputError(source, f"navigator.{field}", exc.strerror or str(exc)) from None
+        except ValueError as exc:
+            reason = str(exc).removeprefix(f"{source}: ")
+            raise InputError(source, f"navigator.{field}", reason) from None
+    return PaperNavigator(config, *systems)

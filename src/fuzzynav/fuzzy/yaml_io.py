@@ -13,6 +13,7 @@ The paper's controllers ship with the package as ``oa_flc`` and ``to_flc``
 
 from __future__ import annotations
 
+import functools
 import os
 from importlib import resources
 from pathlib import Path
@@ -57,7 +58,17 @@ def load_system(name_or_path: str | os.PathLike[str]) -> FuzzySystem:
     >>> load_system("to_flc").input_names
     ('D', 'Psi')
     """
+    if _is_name(name_or_path):
+        return _load_packaged(os.fspath(name_or_path))
     text, source = _read(name_or_path)
+    return parse_system(text, source)
+
+
+@functools.cache
+def _load_packaged(name: str) -> FuzzySystem:
+    """A packaged system, parsed once per process (systems are immutable, so sharing
+    one object is safe; every ``run()`` would otherwise re-parse both YAML files)."""
+    text, source = _read(name)
     return parse_system(text, source)
 
 
@@ -107,15 +118,19 @@ def save_system(system: FuzzySystem, path: str | os.PathLike[str]) -> Path:
 # -- helpers --------------------------------------------------------------------------------
 
 
-def _read(name_or_path: str | os.PathLike[str]) -> tuple[str, str]:
+def _is_name(name_or_path: str | os.PathLike[str]) -> bool:
     s = os.fspath(name_or_path)
-    is_name = (
+    return (
         isinstance(name_or_path, str)
         and "/" not in s
         and os.sep not in s
         and not s.endswith((".yaml", ".yml"))
     )
-    if is_name:
+
+
+def _read(name_or_path: str | os.PathLike[str]) -> tuple[str, str]:
+    s = os.fspath(name_or_path)
+    if _is_name(name_or_path):
         names = builtin_systems()
         if s not in names:
             raise ValueError(
