@@ -13,6 +13,22 @@ if TYPE_CHECKING:
     from fuzzynav.trajectory import Trajectory
 
 
+#: A robot times out if it has not arrived within ``TIMEOUT_FACTOR`` times its
+#: straight-line time at full speed, and never before ``TIMEOUT_FLOOR`` seconds.
+TIMEOUT_FACTOR = 3.0
+TIMEOUT_FLOOR = 30.0  # [s]
+
+
+def time_limit_for(straight_line: np.ndarray | float, v_max: float) -> np.ndarray:
+    """Per-robot time limit [s] for straight-line distances [units] at top speed ``v_max``.
+
+    ``max(TIMEOUT_FLOOR, TIMEOUT_FACTOR * straight_line / v_max)``; scenario generators set
+    a scenario's ``time_limit`` to the largest of its robots' limits.
+    """
+    d = np.asarray(straight_line, dtype=float)
+    return np.maximum(TIMEOUT_FLOOR, TIMEOUT_FACTOR * d / v_max)
+
+
 def path_lengths(traj: Trajectory) -> np.ndarray:
     """Length of each robot's true path [units], shape (N,)."""
     steps = np.diff(traj.pose[:, :, :2], axis=0)

@@ -15,12 +15,13 @@ adding a robot does not shift the other robots' streams.
 
 from __future__ import annotations
 
+import time as _time
 from collections.abc import Callable
 
 import numpy as np
 
 from fuzzynav.config import Config
-from fuzzynav.controllers.base import Controller, Observation, make_controller
+from fuzzynav.controllers.base import Controller, Observation, Truth, make_controller
 from fuzzynav.kinematics import arc_step, body_center, body_velocity, limit_wheels
 from fuzzynav.scenario import Scenario
 from fuzzynav.sensors import N_SENSORS, read_sensors
@@ -108,6 +109,9 @@ def run(
     }
     events: list[Event] = []
     centers, disk_c, disk_r, clear = _check(state, layout, scenario, cfg, events)
+    needs_truth = bool(getattr(ctrl, "needs_truth", False))
+    prev_centers, prev_moving = centers, state.moving
+    controller_seconds = 0.0
 
     k = 0
     while True:
@@ -134,6 +138,10 @@ def run(
             log["D"][k] = np.hypot(*(layout.target - state.odom[:, :2]).T) / layout.robot_radius
             break
 
+        truth = None
+        if needs_truth:
+            truth = _truth(layout, centers, prev_centers, state.moving, prev_moving, dt)
+        t0 = _time.perf_counter()
         decision = ctrl.step(
             Observation(
                 readings=readings,
@@ -141,8 +149,10 @@ def run(
                 target=layout.target,
                 radius=layout.robot_radius,
                 active=active,
+                truth=truth,
             )
         )
+        controller_seconds += _time.perf_counter() - t0
         command = np.where(active[:, None], decision.command, 0.0)
         wheels = limit_wheels(state.wheels, command * rob.v_max, rob.v_max, rob.accel_max, dt)
         wheels[~active] = 0.0
@@ -168,6 +178,7 @@ def run(
         log["special"][k] = np.where(active, decision.special, 0)
 
         k += 1
+        prev_centers, prev_moving = centers, state.moving
         state.time = round(k * dt, 9)
         state.moving = layout.motion.positions(state.time)
         centers, disk_c, disk_r, clear = _check(state, layout, scenario, cfg, events)
@@ -186,7 +197,29 @@ def run(
         t=np.arange(rows_used) * dt,
         clearance=clearance,
         events=tuple(events),
+        controller_seconds=controller_seconds,
         **arrays,
+    )
+
+
+def _truth(
+    layout: Layout,
+    centers: np.ndarray,
+    prev_centers: np.ndarray,
+    moving: np.ndarray,
+    prev_moving: np.ndarray,
+    dt: float,
+) -> Truth:
+    """Ground truth for oracle controllers; velocities are differences over the last tick."""
+    n_static = layout.static_centers.shape[0]
+    return Truth(
+        centers=centers,
+        velocities=(centers - prev_centers) / dt,
+        obstacle_centers=np.concatenate([layout.static_centers, moving]),
+        obstacle_radii=np.concatenate([layout.static_radii, layout.moving_radii]),
+        obstacle_velocities=np.concatenate([np.zeros((n_static, 2)), (moving - prev_moving) / dt]),
+        walls_a=layout.walls_a,
+        walls_b=layout.walls_b,
     )
 
 

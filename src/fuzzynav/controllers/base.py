@@ -20,6 +20,32 @@ FloatArray = NDArray[np.float64]
 
 
 @dataclass(frozen=True)
+class Truth:
+    """Privileged ground truth, given only to controllers marked ``needs_truth = True``.
+
+    No robot of the paper knows this; a controller that uses it is an *oracle* and must
+    say so in its name and docstring (e.g. ``orca-oracle``).
+
+    Attributes
+    ----------
+    centers : (N, 2) true robot body centres [units, world frame]
+    velocities : (N, 2) true body-centre velocities over the last tick [units/s, world frame]
+    obstacle_centers : (B, 2) static then moving obstacle centres [units, world frame]
+    obstacle_radii : (B,) [units]
+    obstacle_velocities : (B, 2) [units/s, world frame]; zero for static obstacles
+    walls_a, walls_b : (W, 2) wall (and polygon edge) end points [units, world frame]
+    """
+
+    centers: FloatArray
+    velocities: FloatArray
+    obstacle_centers: FloatArray
+    obstacle_radii: FloatArray
+    obstacle_velocities: FloatArray
+    walls_a: FloatArray
+    walls_b: FloatArray
+
+
+@dataclass(frozen=True)
 class Observation:
     """What every robot knows at one tick (arrays over N robots).
 
@@ -30,6 +56,7 @@ class Observation:
     target : (N, 2) target position [units, world frame]
     radius : (N,) body radii [units]
     active : (N,) bool; False for robots that arrived or collided (their command is ignored)
+    truth : privileged ground truth, only for controllers with ``needs_truth = True``
     """
 
     readings: FloatArray
@@ -37,6 +64,7 @@ class Observation:
     target: FloatArray
     radius: FloatArray
     active: NDArray[np.bool_]
+    truth: Truth | None = None
 
 
 @dataclass(frozen=True)
