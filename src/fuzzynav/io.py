@@ -82,6 +82,18 @@ def _construct_mapping(loader: _Loader, node: yaml.MappingNode) -> dict[Any, Any
 
 _Loader.add_constructor(yaml.resolver.BaseResolver.DEFAULT_MAPPING_TAG, _construct_mapping)
 
+#: The same loader on libyaml's C parser (several times faster), when PyYAML has it. It
+#: reads valid documents exactly as ``_Loader`` does (same constructors and resolver);
+#: on any error the text is parsed again by ``_Loader``, whose messages the docs quote.
+_FastLoader: type[Any] | None = None
+if getattr(yaml, "__with_libyaml__", False):
+
+    class _CLoader(yaml.CSafeLoader):
+        """libyaml-based safe loader that refuses duplicate keys in a mapping."""
+
+    _CLoader.add_constructor(yaml.resolver.BaseResolver.DEFAULT_MAPPING_TAG, _construct_mapping)
+    _FastLoader = _CLoader
+
 
 class _Dumper(yaml.SafeDumper):
     """Safe YAML dumper: points and short number lists inline, long text as blocks."""
@@ -136,6 +148,11 @@ def parse_yaml(text: str, file: str | None = None) -> dict[str, Any]:
     ...     print(err)
     x.yaml: YAML syntax error at line 1, column 9: expected ',' or ']', but got '<stream end>'
     """
+    if _FastLoader is not None:
+        try:
+            return _top_mapping(yaml.load(text, Loader=_FastLoader), file)  # a safe loader
+        except yaml.YAMLError:
+            pass  # parse again below, for the pure-Python loader's message
     try:
         data = yaml.load(text, Loader=_Loader)  # _Loader is a SafeLoader
     except yaml.MarkedYAMLError as exc:
@@ -145,6 +162,10 @@ def parse_yaml(text: str, file: str | None = None) -> dict[str, Any]:
         raise InputError(file, "", f"YAML syntax error{where}: {problem}") from None
     except yaml.YAMLError as exc:
         raise InputError(file, "", f"YAML syntax error: {exc}") from None
+    return _top_mapping(data, file)
+
+
+def _top_mapping(data: Any, file: str | None) -> dict[str, Any]:
     if data is None:
         raise InputError(file, "", "the file is empty; expected a mapping of keys to values")
     if not isinstance(data, dict):

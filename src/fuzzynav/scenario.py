@@ -4,6 +4,11 @@ A scenario is validated once, when it is built (from YAML by :mod:`fuzzynav.io`,
 or in Python); after that nothing reads raw dicts. All positions are in the
 world frame (x right, y up) in *units*; headings are in degrees,
 counter-clockwise from +x.
+
+Polygon obstacles are static simple polygons (convex or not). The simulator
+senses and collides with them through their edges: :meth:`Scenario.all_walls`
+lists every edge as a :class:`WallSpec` named after its polygon, so the exact
+cone–segment sensing and the wall clearances apply to them unchanged.
 """
 
 from __future__ import annotations
@@ -30,6 +35,7 @@ __all__ = [
     "MovingObstacleSpec",
     "Number",
     "Point",
+    "PolygonObstacleSpec",
     "RobotSpec",
     "Scenario",
     "StaticObstacleSpec",
@@ -157,6 +163,89 @@ class WallSpec(_Frozen):
         return self
 
 
+class PolygonObstacleSpec(_Frozen):
+    """A static obstacle shaped as a simple polygon (convex or not), filled.
+
+    ``vertices`` are its corners in order (clockwise or counter-clockwise), without
+    repeating the first one at the end: the last vertex joins the first. The
+    polygon must be simple: no two edges cross or touch except consecutive edges
+    at their shared vertex, and its area is not zero.
+
+    Examples
+    --------
+    >>> p = PolygonObstacleSpec(name="P1", vertices=[(0, 0), (10, 0), (10, 10)])
+    >>> [(e.a, e.b) for e in p.edges()][2]
+    ((10.0, 10.0), (0.0, 0.0))
+    """
+
+    name: Name
+    vertices: list[Point] = Field(
+        description="corners in order, the last joined to the first [units, world frame]"
+    )
+
+    @model_validator(mode="after")
+    def _check_simple(self) -> PolygonObstacleSpec:
+        v = self.vertices
+        n = len(v)
+        if n < 3:
+            raise FieldError("vertices", f"a polygon needs at least 3 vertices, got {n}")
+        for i in range(n):
+            j = (i + 1) % n
+            if v[i] == v[j]:
+                if j == 0:
+                    raise FieldError(
+                        f"vertices[{i}]",
+                        f"equals vertices[0] {list(v[0])}: do not repeat the first vertex "
+                        "at the end (the polygon closes itself)",
+                    )
+                raise FieldError(
+                    f"vertices[{j}]",
+                    f"equals vertices[{i}] {list(v[i])}: an edge of zero length",
+                )
+        problem = _simplicity_problem(v)
+        if problem is not None:
+            raise FieldError("vertices", problem)
+        return self
+
+    def edges(self) -> list[WallSpec]:
+        """The ``n`` edges, ``vertices[k]`` to ``vertices[k + 1]`` (the last to the first),
+        as walls named after the polygon."""
+        v = self.vertices
+        return [WallSpec(name=self.name, a=v[k], b=v[(k + 1) % len(v)]) for k in range(len(v))]
+
+
+def _simplicity_problem(vertices: list[Point]) -> str | None:
+    """Why the closed ring ``vertices`` is not a simple polygon of non-zero area, or None.
+
+    shapely (GEOS) decides validity; the message names the first pair of edges that
+    cross, touch or overlap.
+    """
+    from shapely.geometry import LineString, Polygon
+    from shapely.validation import explain_validity
+
+    poly = Polygon(vertices)
+    if poly.is_valid and poly.area > 0:
+        return None
+    n = len(vertices)
+    edges = [LineString([vertices[k], vertices[(k + 1) % n]]) for k in range(n)]
+    for i in range(n):
+        for j in range(i + 1, n):
+            meet = edges[i].intersection(edges[j])
+            adjacent = j == i + 1 or (i == 0 and j == n - 1)
+            if meet.is_empty or (adjacent and meet.geom_type == "Point"):
+                continue
+            where = meet.representative_point()
+            verb = "overlap" if meet.length > 0 else "cross"
+            return (
+                f"not a simple polygon: edge {i} (vertices[{i}] to vertices[{(i + 1) % n}]) "
+                f"and edge {j} (vertices[{j}] to vertices[{(j + 1) % n}]) {verb} at "
+                f"[{_num(where.x)}, {_num(where.y)}]"
+            )
+    if poly.area == 0:
+        return "the polygon has zero area (its vertices lie on one line)"
+    return f"not a simple polygon ({explain_validity(poly)})"  # pragma: no cover - GEOS-only
+
+
 class ArenaSpec(_Frozen):
     """The plane the robots move in. ``walls: true`` adds its four sides as walls."""
 
@@ -169,11 +258,12 @@ class Scenario(_Frozen):
     """A complete, validated scenario.
 
     Besides each field's own checks, the layout is checked as a whole: names are
-    unique; no robot starts overlapping a static obstacle, a wall, the starting
-    position of a moving obstacle or another robot; no target is unreachable
-    because the robot's disk at the target would overlap a static obstacle or a
-    wall. Robots may start or end outside the arena (the paper's robots start on
-    its corners).
+    unique; no robot starts overlapping a static obstacle, a polygon obstacle, a
+    wall, the starting position of a moving obstacle or another robot; no target
+    is unreachable because the robot's disk at the target would overlap a static
+    obstacle, a polygon obstacle or a wall. A robot's disk overlaps a polygon when
+    its centre is inside the polygon or closer than its radius to an edge. Robots
+    may start or end outside the arena (the paper's robots start on its corners).
 
     Examples
     --------
@@ -195,30 +285,52 @@ class Scenario(_Frozen):
     static_obstacles: list[StaticObstacleSpec] = []
     moving_obstacles: list[MovingObstacleSpec] = []
     walls: list[WallSpec] = []
+    polygon_obstacles: list[PolygonObstacleSpec] = []
 
     def all_walls(self) -> list[WallSpec]:
-        """The scenario's walls plus the arena's sides when ``arena.walls`` is true."""
-        out = list(self.walls)
-        if self.arena.walls:
-            w, h = self.arena.width, self.arena.height
-            corners = [(0.0, 0.0), (w, 0.0), (w, h), (0.0, h)]
-            for i, name in enumerate(["south", "east", "north", "west"]):
-                out.append(WallSpec(name=f"arena-{name}", a=corners[i], b=corners[(i + 1) % 4]))
+        """Every segment the simulator senses and collides with, in this order: the
+        scenario's walls, the arena's four sides when ``arena.walls`` is true
+        (``arena-south``, ``arena-east``, ``arena-north``, ``arena-west``), then the
+        edges of every polygon obstacle, polygon by polygon, each edge named after
+        its polygon (see :meth:`PolygonObstacleSpec.edges`).
+
+        :meth:`wall_kinds` says which entry is which.
+        """
+        out = list(self.walls) + self._arena_walls()
+        for poly in self.polygon_obstacles:
+            out += poly.edges()
         return out
+
+    def wall_kinds(self) -> list[str]:
+        """The kind of every entry of :meth:`all_walls`, in the same order: ``"wall"``
+        for walls and arena sides, ``"polygon"`` for polygon edges."""
+        n_plain = len(self.walls) + len(self._arena_walls())
+        n_edges = sum(len(p.vertices) for p in self.polygon_obstacles)
+        return ["wall"] * n_plain + ["polygon"] * n_edges
+
+    def _arena_walls(self) -> list[WallSpec]:
+        if not self.arena.walls:
+            return []
+        w, h = self.arena.width, self.arena.height
+        corners = [(0.0, 0.0), (w, 0.0), (w, h), (0.0, h)]
+        return [
+            WallSpec(name=f"arena-{name}", a=corners[i], b=corners[(i + 1) % 4])
+            for i, name in enumerate(["south", "east", "north", "west"])
+        ]
 
     # -- layout validation -------------------------------------------------------------
 
     def _named_bodies(self) -> Iterator[tuple[str, str]]:
         """``(field path, name)`` of every named body, in document order."""
-        for group in ("robots", "static_obstacles", "moving_obstacles", "walls"):
+        groups = ("robots", "static_obstacles", "moving_obstacles", "walls", "polygon_obstacles")
+        for group in groups:
             for i, body in enumerate(getattr(self, group)):
                 if body.name:
                     yield f"{group}[{i}].name", body.name
 
     def _wall_paths(self) -> list[tuple[str, WallSpec]]:
         out = [(f"walls[{i}]", w) for i, w in enumerate(self.walls)]
-        n = len(self.walls)
-        out += [("arena.walls", w) for w in self.all_walls()[n:]]
+        out += [("arena.walls", w) for w in self._arena_walls()]
         return out
 
     @model_validator(mode="after")
@@ -230,6 +342,9 @@ class Scenario(_Frozen):
             seen[name] = path
 
         walls = self._wall_paths()
+        polys = self.polygon_obstacles
+        starts = [_polygon_gaps([r.start for r in self.robots], p) for p in polys]
+        targets = [_polygon_gaps([r.target for r in self.robots], p) for p in polys]
         for i, robot in enumerate(self.robots):
             r = robot.radius
             where = f"robots[{i}].start"
@@ -259,6 +374,19 @@ class Scenario(_Frozen):
                         f"robot '{robot.name}' starts overlapping wall "
                         f"{_wall_label(wall, wall_path)} (distance {_num(d)} < radius {_num(r)})",
                     )
+            for poly, gaps in zip(polys, starts, strict=True):
+                inside, d = gaps[i]
+                if inside:
+                    raise FieldError(
+                        where,
+                        f"robot '{robot.name}' starts inside polygon obstacle '{poly.name}'",
+                    )
+                if d < r:
+                    raise FieldError(
+                        where,
+                        f"robot '{robot.name}' starts overlapping polygon obstacle "
+                        f"'{poly.name}' (distance {_num(d)} to its boundary < radius {_num(r)})",
+                    )
             for j, other in enumerate(self.robots[:i]):
                 d = math.dist(robot.start, other.start)
                 if d < r + other.radius:
@@ -287,6 +415,21 @@ class Scenario(_Frozen):
                         f"unreachable: robot '{robot.name}' at its target would overlap wall "
                         f"{_wall_label(wall, wall_path)} (distance {_num(d)} < radius {_num(r)})",
                     )
+            for poly, gaps in zip(polys, targets, strict=True):
+                inside, d = gaps[i]
+                if inside:
+                    raise FieldError(
+                        where,
+                        f"unreachable: the target of robot '{robot.name}' lies inside polygon "
+                        f"obstacle '{poly.name}'",
+                    )
+                if d < r:
+                    raise FieldError(
+                        where,
+                        f"unreachable: robot '{robot.name}' at its target would overlap polygon "
+                        f"obstacle '{poly.name}' (distance {_num(d)} to its boundary < radius "
+                        f"{_num(r)})",
+                    )
         return self
 
 
@@ -308,6 +451,22 @@ def point_segment_distance(
 
 def _wall_distance(p: tuple[float, float], wall: WallSpec) -> float:
     return point_segment_distance(p, wall.a, wall.b)
+
+
+def _polygon_gaps(
+    points: list[tuple[float, float]], poly: PolygonObstacleSpec
+) -> list[tuple[bool, float]]:
+    """``(inside, distance)`` for every point: whether it is strictly inside ``poly``, and
+    its distance to the polygon's boundary [units] (the same point-segment distance the
+    simulator's collision check uses on the edges)."""
+    import shapely
+
+    v = poly.vertices
+    b = [v[(k + 1) % len(v)] for k in range(len(v))]
+    d = _segment_distances(points, v, b).min(axis=1)
+    xy = list(zip(*points, strict=True))
+    inside = shapely.contains_xy(shapely.Polygon(v), xy[0], xy[1]) & (d > 0)
+    return [(bool(i), float(x)) for i, x in zip(inside, d, strict=True)]
 
 
 def _num(x: float) -> str:

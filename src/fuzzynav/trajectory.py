@@ -52,8 +52,8 @@ class Event:
     """Something that happened to one robot at one time.
 
     ``kind`` is ``"arrived"`` or ``"collision"``; for a collision ``other`` names
-    the body hit and ``other_kind`` is ``"robot"``, ``"static"``, ``"moving"`` or
-    ``"wall"``.
+    the body hit and ``other_kind`` is ``"robot"``, ``"static"``, ``"moving"``,
+    ``"wall"`` or ``"polygon"`` (a polygon obstacle; ``other`` is its name).
     """
 
     time: float

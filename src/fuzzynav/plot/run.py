@@ -31,6 +31,7 @@ from matplotlib.collections import LineCollection, PolyCollection
 from matplotlib.figure import Figure
 from matplotlib.lines import Line2D
 from matplotlib.patches import Circle, FancyArrow, Patch, Rectangle
+from matplotlib.patches import Polygon as PolygonPatch
 from numpy.typing import ArrayLike, NDArray
 
 from fuzzynav.trajectory import OA, OA_SPECIAL
@@ -185,6 +186,14 @@ def _unit(angle_rad: float) -> NDArray[np.float64]:
     return np.array([np.cos(angle_rad), np.sin(angle_rad)])
 
 
+def _inside_point(verts: NDArray[np.float64]) -> tuple[float, float]:
+    """A point inside the polygon ``verts (K, 2)`` [units], for its label."""
+    from shapely.geometry import Polygon
+
+    p = Polygon(verts).representative_point()
+    return float(p.x), float(p.y)
+
+
 def _target_label(name: str, i: int) -> str:
     """``R3`` -> ``T3``; any other robot name -> ``T<i+1>``."""
     if len(name) > 1 and name[0] in "Rr" and name[1:].isdigit():
@@ -204,6 +213,8 @@ class PathGraphArtists:
     walls: list[Line2D] = field(default_factory=list)
     static_disks: list[Circle] = field(default_factory=list)
     static_labels: list[Text] = field(default_factory=list)
+    polygons: list[PolygonPatch] = field(default_factory=list)
+    polygon_labels: list[Text] = field(default_factory=list)
     moving_paths: list[Line2D] = field(default_factory=list)
     moving_start: list[Circle] = field(default_factory=list)
     moving_end: list[Circle] = field(default_factory=list)
@@ -234,7 +245,8 @@ def path_graph(
     """Draw the robots' paths among the obstacles, like the paper's Figs. 7, 9 and 11.
 
     Draws the arena outline (solid when walled, dashed otherwise), extra walls, the
-    static obstacles (grey disks, labelled with their names), each moving obstacle's
+    static obstacles (grey disks, labelled with their names), the polygon obstacles
+    (grey filled polygons, labelled), each moving obstacle's
     polyline (dashed, closed for three or more vertices) with the obstacle at its
     start (dashed outline, labelled) and final (filled) positions, and for every
     robot: its true axle-centre path, a marker every ``mark_every`` seconds, its body
@@ -316,6 +328,20 @@ def path_graph(
             ha, va = "left", "bottom"
         art.static_labels.append(
             ax.text(*xy, obs.name, ha=ha, va=va, fontsize=8, color="black", zorder=3)
+        )
+
+    # Polygon obstacles: filled, labelled at a point inside.
+    for poly in sc.polygon_obstacles:
+        verts = np.asarray(poly.vertices, dtype=float)
+        patch = PolygonPatch(
+            verts, closed=True, facecolor=STATIC_FACE, edgecolor=STATIC_EDGE, lw=0.8
+        )
+        ax.add_patch(patch)
+        art.polygons.append(patch)
+        boxes.append([*verts.min(axis=0), *verts.max(axis=0)])
+        label_at = _inside_point(verts)
+        art.polygon_labels.append(
+            ax.text(*label_at, poly.name, ha="center", va="center", fontsize=8, zorder=3)
         )
 
     # Moving obstacles: polyline, start and final position.
@@ -451,7 +477,7 @@ def path_graph(
             Line2D([], [], ls="none", marker="X", ms=8, mfc="0.6", mec="black", mew=0.6,
                    label="target")
         )  # fmt: skip
-        if sc.static_obstacles:
+        if sc.static_obstacles or sc.polygon_obstacles:
             handles.append(
                 Patch(facecolor=STATIC_FACE, edgecolor=STATIC_EDGE, label="static obstacle")
             )
