@@ -11,12 +11,17 @@ sign, Table 2 steers robots away from their targets; this module uses
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
+from numba import njit
 from numpy.typing import NDArray
 
 from fuzzynav.geometry import wrap_rad
 
 FloatArray = NDArray[np.float64]
+
+_EPS = float(np.finfo(np.float64).eps)  # what np.sinc puts in for 0
 
 
 def body_velocity(wheels: FloatArray, wheel_base: float) -> tuple[FloatArray, FloatArray]:
@@ -113,3 +118,100 @@ def body_center(pose: FloatArray, axle_offset: float) -> FloatArray:
     if axle_offset == 0.0:
         return pose[:, :2].copy()
     return pose[:, :2] + axle_offset * np.stack([np.cos(pose[:, 2]), np.sin(pose[:, 2])], axis=1)
+
+
+# -- the compiled tick ----------------------------------------------------------------------
+
+
+@njit(cache=True, inline="always")
+def _wrap_rad(x: float) -> float:
+    """Scalar :func:`fuzzynav.geometry.wrap_rad` (same operations)."""
+    if -math.pi <= x < math.pi:
+        return x
+    w = (x + math.pi) % (2.0 * math.pi) - math.pi
+    if w >= math.pi:
+        w = w - 2.0 * math.pi
+    return w
+
+
+@njit(cache=True, inline="always")
+def _arc(x: float, y: float, th: float, v: float, omega: float, dt: float, out, i: int) -> None:
+    """Scalar :func:`arc_step` (``np.sinc`` written out as numpy does it)."""
+    dtheta = omega * dt
+    s = math.pi * (dtheta / (2.0 * math.pi))
+    if s == 0.0:
+        s = _EPS
+    chord = v * dt * (math.sin(s) / s)
+    mid = th + 0.5 * dtheta
+    out[i, 0] = x + chord * math.cos(mid)
+    out[i, 1] = y + chord * math.sin(mid)
+    out[i, 2] = _wrap_rad(th + dtheta)
+
+
+@njit(cache=True)
+def advance(
+    pose: FloatArray,
+    odom: FloatArray,
+    wheels: FloatArray,
+    command: FloatArray,
+    active: NDArray[np.bool_],
+    encoder_error: FloatArray,
+    v_max: float,
+    accel_max: float,
+    wheel_base: float,
+    encoder_noise: float,
+    dt: float,
+) -> tuple[FloatArray, FloatArray, FloatArray, FloatArray]:
+    """One tick of the drive for all robots, compiled; bit-identical to the numpy steps.
+
+    Equivalent to: ``command`` zeroed for inactive robots; :func:`limit_wheels` on
+    ``command * v_max``; inactive wheels zeroed; :func:`arc_step` of the true pose with
+    the applied wheels and of the odometry with the measured wheels ``wheels * (1 +
+    encoder_noise * encoder_error)`` (``encoder_error`` (N, 2) standard normals, or an
+    empty array when there is no encoder noise).
+
+    Returns ``(pose, odom, wheels, command)`` after the tick [units, rad, units/s;
+    world frame].
+    """
+    n = pose.shape[0]
+    new_pose = np.empty_like(pose)
+    new_odom = np.empty_like(odom)
+    new_wheels = np.empty_like(wheels)
+    applied = np.empty_like(command)
+    noisy = encoder_error.shape[0] > 0
+    step = accel_max * dt
+    for i in range(n):
+        for j in range(2):
+            c = command[i, j] if active[i] else 0.0
+            applied[i, j] = c
+            target = min(max(c * v_max, -v_max), v_max)
+            if not math.isinf(accel_max):
+                cur = wheels[i, j]
+                target = cur + min(max(target - cur, -step), step)
+            new_wheels[i, j] = target if active[i] else 0.0
+        wl = new_wheels[i, 0]
+        wr = new_wheels[i, 1]
+        _arc(
+            pose[i, 0],
+            pose[i, 1],
+            pose[i, 2],
+            0.5 * (wl + wr),
+            (wr - wl) / wheel_base,
+            dt,
+            new_pose,
+            i,
+        )
+        if noisy:
+            wl = wl * (1.0 + encoder_noise * encoder_error[i, 0])
+            wr = wr * (1.0 + encoder_noise * encoder_error[i, 1])
+        _arc(
+            odom[i, 0],
+            odom[i, 1],
+            odom[i, 2],
+            0.5 * (wl + wr),
+            (wr - wl) / wheel_base,
+            dt,
+            new_odom,
+            i,
+        )
+    return new_pose, new_odom, new_wheels, applied

@@ -78,6 +78,30 @@ class PolylineMotion:
         b = self.ends[rows, seg]
         return a + frac * (b - a)
 
+    def positions_at(self, times: FloatArray) -> FloatArray:
+        """Centres at each of ``times (T,)`` [s] → (T, M, 2); row k equals ``positions(times[k])``.
+
+        The same element-wise operations as :meth:`positions`, broadcast over the times,
+        so the rows are bit-identical to the one-time calls.
+        """
+        t = np.asarray(times, dtype=np.float64).reshape(-1)
+        m = self.starts.shape[0]
+        if m == 0:
+            return np.zeros((t.shape[0], 0, 2))
+        tau = np.mod(t[:, None], self.period[None, :])[:, :, None]  # (T, M, 1)
+        local = tau - self.t_start[None]  # (T, M, K)
+        active = (local >= 0) & (local < self.durations[None])
+        seg = np.argmax(active, axis=2)  # (T, M)
+        rows = np.arange(m)[None, :]
+        frac = np.clip(
+            np.take_along_axis(local, seg[:, :, None], axis=2)[:, :, 0] / self.durations[rows, seg],
+            0.0,
+            1.0,
+        )[:, :, None]
+        a = self.starts[rows, seg]
+        b = self.ends[rows, seg]
+        return a + frac * (b - a)
+
     def trajectories(self) -> list[FloatArray]:
         """The closed path of each obstacle as an (n+1, 2) vertex array (for plotting)."""
         out = []

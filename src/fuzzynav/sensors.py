@@ -34,7 +34,13 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from fuzzynav.config import SensorParams
-from fuzzynav.geometry import cone_disk_distance, cone_segment_distance, point_segment_distance
+from fuzzynav.geometry import (
+    _half_angle_cos_sin,
+    cone_disk_distance,
+    cone_segment_distance,
+    point_segment_distance,
+)
+from fuzzynav.spatial import nearest_along_beams
 
 __all__ = [
     "N_SENSORS",
@@ -107,6 +113,7 @@ def read_sensors(
     walls_b: ArrayLike,
     params: SensorParams,
     rngs: Sequence[np.random.Generator] | None = None,
+    engine: str = "fast",
 ) -> tuple[FloatArray, IntArray]:
     """Read the 16 proximity sensors of every robot.
 
@@ -195,10 +202,29 @@ def read_sensors(
     beta = float(np.radians(params.beam_half_angle))
     directions = sensor_directions(head)
 
+    if engine not in ("fast", "numpy"):
+        raise ValueError(f"engine must be 'fast' or 'numpy', got {engine!r}")
     nearest = np.full((n, N_SENSORS), np.inf)
     hit = np.full((n, N_SENSORS), -1, dtype=np.intp)
     n_bodies = n_disks + n_walls
-    if n_bodies > 0 and n > 0:
+    if engine == "fast" and n_bodies > 0 and n > 0:
+        cb, sb = _half_angle_cos_sin(beta)
+        nearest, hit = nearest_along_beams(
+            np.ascontiguousarray(o),
+            np.ascontiguousarray(directions),
+            np.ascontiguousarray(r_body),
+            np.ascontiguousarray(selfi, dtype=np.int64),
+            cb,
+            sb,
+            rho,
+            _RANGE_MARGIN,
+            np.ascontiguousarray(centers),
+            np.ascontiguousarray(radii),
+            np.ascontiguousarray(wa),
+            np.ascontiguousarray(wb),
+            0.0,
+        )
+    elif n_bodies > 0 and n > 0:
         block = max(1, _BLOCK_PAIRS // n_bodies)
         for start in range(0, n, block):
             sl = slice(start, min(n, start + block))

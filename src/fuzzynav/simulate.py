@@ -22,11 +22,15 @@ import numpy as np
 
 from fuzzynav.config import Config
 from fuzzynav.controllers.base import Controller, Observation, Truth, make_controller
-from fuzzynav.kinematics import arc_step, body_center, body_velocity, limit_wheels
+from fuzzynav.geometry import _half_angle_cos_sin
+from fuzzynav.kinematics import advance
 from fuzzynav.scenario import Scenario
-from fuzzynav.sensors import N_SENSORS, read_sensors
+from fuzzynav.sensors import _RANGE_MARGIN, N_SENSORS, read_sensors, sensor_directions
+from fuzzynav.spatial import check_bodies, nearest_along_beams
 from fuzzynav.trajectory import ARRIVED, COLLIDED, Event, Trajectory
-from fuzzynav.world import Layout, WorldState, clearances
+from fuzzynav.world import Layout, WorldState
+
+_NO_ERROR = np.zeros((0, 2))
 
 #: Called as ``progress(sim_time, time_limit)`` after every tick.
 ProgressCallback = Callable[[float, float], None]
@@ -47,6 +51,7 @@ def run(
     seed: int | None = None,
     controller: Controller | str = "fuzzy",
     progress: ProgressCallback | None = None,
+    log_every: int = 1,
 ) -> Trajectory:
     """Simulate ``scenario`` until every robot has arrived or collided, or the time limit.
 
@@ -58,6 +63,11 @@ def run(
     controller : a :class:`~fuzzynav.controllers.base.Controller`, or the name of a
         registered one (``"fuzzy"``: the paper's navigator)
     progress : optional callback ``(sim_time, time_limit)`` after every tick
+    log_every : log level. ``1`` (default): every tick. ``k > 1``: every k-th tick
+        (ticks 0, k, 2k, ...) plus the final state. ``0``: outcomes only -- the first and
+        the final state. Events (arrivals, collisions) are detected every tick whatever
+        the level, so outcomes and times to goal are exact; metrics computed from the
+        logged rows (path length, clearance fractions) are then approximations.
 
     Returns
     -------
@@ -71,8 +81,12 @@ def run(
     dt = cfg.dt
     layout = Layout.from_scenario(scenario, rob.v_max)
     n = layout.n_robots
-    sensor_rngs, encoder_rngs = _streams(seed, n)
     noisy_sensors = cfg.sensors.noise > 0 or cfg.sensors.dropout > 0
+    # the streams are only built when something draws from them (2 N generators cost
+    # ~50 us per robot); their seeds do not depend on whether they are built
+    sensor_rngs, encoder_rngs = (
+        _streams(seed, n) if noisy_sensors or rob.encoder_noise > 0 else ([], [])
+    )
 
     start = np.array(
         [[*r.start, r.initial_heading_rad] for r in scenario.robots], dtype=float
@@ -89,7 +103,10 @@ def run(
     ctrl.reset(n)
 
     n_ticks = int(np.floor(scenario.time_limit / dt + 1e-9))
-    rows = n_ticks + 1
+    if log_every < 0:
+        raise ValueError(f"log_every must be >= 0 (0 = outcomes only), got {log_every}")
+    # rows: every `log_every`-th tick, plus the final state (outcomes only: first + final)
+    rows = (n_ticks // log_every + 2) if log_every > 0 else 2
     m = state.moving.shape[0]
     log = {
         "pose": np.zeros((rows, n, 3)),
@@ -107,35 +124,33 @@ def run(
         "clearance": np.zeros((rows, n)),
         "obstacles": np.zeros((rows, m, 2)),
     }
+    logged: list[int] = []  # tick index of each logged row
+    # moving obstacles depend on time only: all their positions at once
+    moving_at = layout.motion.positions_at(np.array([round(j * dt, 9) for j in range(n_ticks + 1)]))
     events: list[Event] = []
     centers, disk_c, disk_r, clear = _check(state, layout, scenario, cfg, events)
     needs_truth = bool(getattr(ctrl, "needs_truth", False))
     prev_centers, prev_moving = centers, state.moving
     controller_seconds = 0.0
+    sense = _sensing(layout, cfg, sensor_rngs if noisy_sensors else None)
 
     k = 0
     while True:
-        readings, _ = read_sensors(
-            centers,
-            state.pose[:, 2],
-            layout.robot_radius,
-            disk_c,
-            disk_r,
-            np.arange(n),
-            layout.walls_a,
-            layout.walls_b,
-            cfg.sensors,
-            rngs=sensor_rngs if noisy_sensors else None,
-        )
+        readings = sense(centers, state.pose[:, 2], disk_c, disk_r)
         active = state.active
-        log["pose"][k] = state.pose
-        log["odom"][k] = state.odom
-        log["readings"][k] = readings
-        log["obstacles"][k] = state.moving
-        log["clearance"][k] = clear
-        if k == n_ticks or not active.any():
-            log["branch"][k] = np.where(state.collided, COLLIDED, ARRIVED) * ~active
-            log["D"][k] = np.hypot(*(layout.target - state.odom[:, :2]).T) / layout.robot_radius
+        final = k == n_ticks or not active.any()
+        row = len(logged)
+        keep = final or (log_every > 0 and k % log_every == 0) or (log_every == 0 and k == 0)
+        if keep:
+            logged.append(k)
+            log["pose"][row] = state.pose
+            log["odom"][row] = state.odom
+            log["readings"][row] = readings
+            log["obstacles"][row] = state.moving
+            log["clearance"][row] = clear
+        if final:
+            log["branch"][row] = np.where(state.collided, COLLIDED, ARRIVED) * ~active
+            log["D"][row] = np.hypot(*(layout.target - state.odom[:, :2]).T) / layout.robot_radius
             break
 
         truth = None
@@ -153,39 +168,45 @@ def run(
             )
         )
         controller_seconds += _time.perf_counter() - t0
-        command = np.where(active[:, None], decision.command, 0.0)
-        wheels = limit_wheels(state.wheels, command * rob.v_max, rob.v_max, rob.accel_max, dt)
-        wheels[~active] = 0.0
-        v, omega = body_velocity(wheels, rob.wheel_base)
-        state.pose = arc_step(state.pose, v, omega, dt)
-        measured = wheels
+        err = _NO_ERROR
         if rob.encoder_noise > 0:
             err = np.array([g.standard_normal(2) for g in encoder_rngs])
-            measured = wheels * (1.0 + rob.encoder_noise * err)
-        vm, om = body_velocity(measured, rob.wheel_base)
-        state.odom = arc_step(state.odom, vm, om, dt)
+        state.pose, state.odom, wheels, command = advance(
+            state.pose,
+            state.odom,
+            state.wheels,
+            np.ascontiguousarray(decision.command, dtype=np.float64),
+            active,
+            err,
+            rob.v_max,
+            rob.accel_max,
+            rob.wheel_base,
+            rob.encoder_noise,
+            dt,
+        )
         state.wheels = wheels
 
-        branch = np.where(active, decision.branch, np.where(state.collided, COLLIDED, ARRIVED))
-        log["wheels"][k] = wheels
-        log["command"][k] = command
-        log["R"][k] = decision.R
-        log["Phi"][k] = decision.Phi
-        log["phi"][k] = decision.phi
-        log["Psi"][k] = decision.Psi
-        log["D"][k] = decision.D
-        log["branch"][k] = branch
-        log["special"][k] = np.where(active, decision.special, 0)
+        if keep:
+            branch = np.where(active, decision.branch, np.where(state.collided, COLLIDED, ARRIVED))
+            log["wheels"][row] = wheels
+            log["command"][row] = command
+            log["R"][row] = decision.R
+            log["Phi"][row] = decision.Phi
+            log["phi"][row] = decision.phi
+            log["Psi"][row] = decision.Psi
+            log["D"][row] = decision.D
+            log["branch"][row] = branch
+            log["special"][row] = np.where(active, decision.special, 0)
 
         k += 1
         prev_centers, prev_moving = centers, state.moving
         state.time = round(k * dt, 9)
-        state.moving = layout.motion.positions(state.time)
+        state.moving = moving_at[k]
         centers, disk_c, disk_r, clear = _check(state, layout, scenario, cfg, events)
         if progress is not None:
             progress(state.time, scenario.time_limit)
 
-    rows_used = k + 1
+    rows_used = len(logged)
     arrays = {key: val[:rows_used].copy() for key, val in log.items()}
     clearance = arrays.pop("clearance")
     return Trajectory(
@@ -194,12 +215,54 @@ def run(
         seed=seed,
         robot_names=tuple(r.name for r in scenario.robots),
         obstacle_names=tuple(o.name for o in scenario.moving_obstacles),
-        t=np.arange(rows_used) * dt,
+        t=np.asarray(logged) * dt,
         clearance=clearance,
         events=tuple(events),
         controller_seconds=controller_seconds,
         **arrays,
     )
+
+
+def _sensing(
+    layout: Layout, cfg: Config, rngs: list[np.random.Generator] | None
+) -> Callable[[np.ndarray, np.ndarray, np.ndarray, np.ndarray], np.ndarray]:
+    """``sense(centers, headings, disk_centers, disk_radii) -> readings (N, 16)``.
+
+    Binds what is fixed for the run (radii, walls, sensor parameters, streams) once, so
+    the per-tick call does no validation; the result is that of
+    :func:`fuzzynav.sensors.read_sensors` (noise and dropout included).
+    """
+    n = layout.n_robots
+    self_index = np.arange(n)
+    if rngs is not None:  # noise and dropout: the general path
+        return lambda c, h, dc, dr: read_sensors(
+            c,
+            h,
+            layout.robot_radius,
+            dc,
+            dr,
+            self_index,
+            layout.walls_a,
+            layout.walls_b,
+            cfg.sensors,
+            rngs=rngs,
+        )[0]
+    rho = float(cfg.sensors.range)
+    cb, sb = _half_angle_cos_sin(float(np.radians(cfg.sensors.beam_half_angle)))
+    r_body = np.ascontiguousarray(layout.robot_radius)
+    self_index = self_index.astype(np.int64)
+    wa = np.ascontiguousarray(layout.walls_a)
+    wb = np.ascontiguousarray(layout.walls_b)
+
+    def sense(c: np.ndarray, h: np.ndarray, dc: np.ndarray, dr: np.ndarray) -> np.ndarray:
+        directions = sensor_directions(h)
+        nearest, _ = nearest_along_beams(
+            c, directions, r_body, self_index, cb, sb, rho, _RANGE_MARGIN, dc, dr, wa, wb, 0.0
+        )
+        readings = np.maximum(nearest - r_body[:, None], 0.0)
+        return np.where(readings < rho, readings, rho)
+
+    return sense
 
 
 def _truth(
@@ -231,16 +294,24 @@ def _check(
     Returns the robots' body centres (N, 2), all disks (centres (B, 2), radii (B,)) and
     the clearances (N,) at this state, which the next tick senses and logs.
     """
-    centers = body_center(state.pose, cfg.robot.axle_offset)
-    disk_c, disk_r = layout.disks(centers, state.moving)
-    gap, nearest = clearances(centers, layout, disk_c, disk_r)
+    centers, disk_c, disk_r, gap, nearest, dist = check_bodies(
+        state.pose,
+        cfg.robot.axle_offset,
+        layout.robot_radius,
+        layout.static_centers,
+        layout.static_radii,
+        state.moving,
+        layout.moving_radii,
+        layout.walls_a,
+        layout.walls_b,
+        layout.target,
+    )
     names = layout.body_names + layout.wall_names
-    kinds = layout.body_kinds + ("wall",) * len(layout.wall_names)
+    kinds = layout.body_kinds + layout.wall_kinds
     for i in np.flatnonzero((gap < 0) & ~state.collided):
         j = int(nearest[i])
         events.append(Event(state.time, scenario.robots[i].name, "collision", names[j], kinds[j]))
         state.collided[i] = True
-    dist = np.hypot(*(layout.target - centers).T)
     for i in np.flatnonzero((dist <= cfg.navigator.goal_tolerance) & state.active):
         events.append(Event(state.time, scenario.robots[i].name, "arrived"))
         state.arrived[i] = True

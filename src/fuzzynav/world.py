@@ -14,6 +14,7 @@ from numpy.typing import NDArray
 from fuzzynav.geometry import point_segment_distance
 from fuzzynav.motion import PolylineMotion
 from fuzzynav.scenario import Scenario
+from fuzzynav.spatial import nearest_surfaces
 
 FloatArray = NDArray[np.float64]
 
@@ -30,7 +31,10 @@ class Layout:
     moving_radii : (M,)
     walls_a, walls_b : (W, 2) wall end points
     body_names, body_kinds : names and kinds ("robot", "static", "moving") of the
-        N + S + M disks, in body order; wall_names : (W,)
+        N + S + M disks, in body order
+    wall_names, wall_kinds : (W,) name and kind of every wall segment, in the order
+        of ``Scenario.all_walls()``: kind "wall" for walls and arena sides, "polygon"
+        for the edges of polygon obstacles (named after their polygon)
     """
 
     robot_radius: FloatArray
@@ -43,6 +47,7 @@ class Layout:
     body_names: tuple[str, ...]
     body_kinds: tuple[str, ...]
     wall_names: tuple[str, ...]
+    wall_kinds: tuple[str, ...]
     motion: PolylineMotion
 
     @classmethod
@@ -66,6 +71,7 @@ class Layout:
                 ["robot"] * len(robots) + ["static"] * len(stat) + ["moving"] * len(mov)
             ),
             wall_names=tuple(w.name or f"wall{i}" for i, w in enumerate(walls)),
+            wall_kinds=tuple(scenario.wall_kinds()),
             motion=PolylineMotion.from_specs(mov, v_max),
         )
 
@@ -110,7 +116,11 @@ class WorldState:
 
 
 def clearances(
-    centers: FloatArray, layout: Layout, disk_centers: FloatArray, disk_radii: FloatArray
+    centers: FloatArray,
+    layout: Layout,
+    disk_centers: FloatArray,
+    disk_radii: FloatArray,
+    engine: str = "fast",
 ) -> tuple[FloatArray, NDArray[np.intp]]:
     """Surface-to-surface distance from each robot to its nearest other body.
 
@@ -118,12 +128,25 @@ def clearances(
     ----------
     centers : (N, 2) robot body centres [units, world frame]
     disk_centers, disk_radii : all disks, in body order (robot i is disk i)
+    engine : ``"fast"`` (grid search, :func:`fuzzynav.spatial.nearest_surfaces`, O(N·k))
+        or ``"numpy"`` (all pairs, O(N·B)); bit-identical results
 
     Returns
     -------
     clearance : (N,) [units]; negative when overlapping
     nearest : (N,) index of the nearest body (disks 0..B-1, then walls B..)
     """
+    if engine == "fast":
+        return nearest_surfaces(
+            np.ascontiguousarray(centers, dtype=np.float64),
+            np.ascontiguousarray(layout.robot_radius),
+            np.ascontiguousarray(disk_centers, dtype=np.float64),
+            np.ascontiguousarray(disk_radii, dtype=np.float64),
+            np.ascontiguousarray(layout.walls_a),
+            np.ascontiguousarray(layout.walls_b),
+        )
+    if engine != "numpy":
+        raise ValueError(f"engine must be 'fast' or 'numpy', got {engine!r}")
     n = centers.shape[0]
     d = np.linalg.norm(centers[:, None, :] - disk_centers[None, :, :], axis=2)
     gap = d - disk_radii[None, :] - layout.robot_radius[:, None]
