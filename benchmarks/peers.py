@@ -16,18 +16,43 @@ tables), so they evaluate identical membership functions and rules:
   (``x_`` for variables, ``t_`` for terms) because fuzzynav reuses names across
   variables (``R`` is both an input and a term of Phi).
 
+Two more peers run in **separate processes** (workers that import nothing from fuzzynav),
+fed with JSON made here from our own definitions:
+
+- :func:`system_spec` -- the JSON form of a :class:`~fuzzynav.fuzzy.FuzzySystem` for
+  ``peer_fuzzylite.py`` (pyfuzzylite pins numpy < 2, so it runs under its own virtual
+  environment, made once by :func:`peer_python`).
+- :func:`irsim_scene` -- the JSON form of a scenario + configuration for ``peer_irsim.py``.
+- :func:`run_worker` -- run a worker with a JSON job on stdin; its last stdout line is the
+  JSON result.
+
 Nothing here is imported from ``tests/``.
 """
 
 from __future__ import annotations
 
+import json
+import math
+import shutil
+import subprocess
+import sys
 from itertools import product
+from pathlib import Path
 from typing import Any
 
 import numpy as np
 
+from fuzzynav.config import Config
 from fuzzynav.fuzzy import FuzzySystem
 from fuzzynav.fuzzy.system import Term, Variable
+from fuzzynav.scenario import Scenario
+
+HERE = Path(__file__).resolve().parent
+#: Cached virtual environments of the peers that cannot share ours (git-ignored).
+VENVS = HERE / ".venvs"
+#: pip requirements of each peer environment under :data:`VENVS`.
+PEER_REQUIREMENTS: dict[str, tuple[str, ...]] = {"fuzzylite": ("pyfuzzylite>=8,<9",)}
+_READY = ".fuzzynav-bench-ready"  # written last; holds the requirements it was made for
 
 #: scikit-fuzzy input universe sampling steps, per variable name [variable unit].
 SK_STEP = {"R": 0.01, "Phi": 0.5, "D": 0.05, "Psi": 0.5}
@@ -139,3 +164,128 @@ def skfuzzy_decide(sim: Any, system: FuzzySystem, x: np.ndarray) -> np.ndarray:
         sim.input[v.name] = float(xi)
     sim.compute()
     return np.array([sim.output[v.name] for v in system.outputs])
+
+
+# -- peers in other processes ---------------------------------------------------------------
+
+
+def system_spec(system: FuzzySystem) -> dict[str, Any]:
+    """JSON-ready definition of ``system`` for a worker that cannot import fuzzynav.
+
+    Returns ``{"name", "inputs", "outputs", "rules"}``: each variable is its
+    :meth:`~fuzzynav.fuzzy.system.Variable.to_dict` (name, unit, universe, ``periodic``,
+    terms as name -> ``[a, b, c]`` or ``[a, b, c, d]``, in the variable's unit), and
+    ``rules`` lists every rule (C order over the tables) as
+    ``{"if": [one input term name per input], "then": [one output term name per output]}``.
+    """
+    tables = [system.table(o) for o in range(len(system.outputs))]
+    rules = [
+        {
+            "if": [v.terms[i].name for v, i in zip(system.inputs, idx, strict=True)],
+            "then": [str(t[idx]) for t in tables],
+        }
+        for idx in product(*(range(len(v.terms)) for v in system.inputs))
+    ]
+    return {
+        "name": system.name,
+        "inputs": [v.to_dict() for v in system.inputs],
+        "outputs": [v.to_dict() for v in system.outputs],
+        "rules": rules,
+    }
+
+
+def irsim_scene(scenario: Scenario, config: Config, ticks: int) -> dict[str, Any]:
+    """JSON-ready description of ``scenario`` for ``peer_irsim.py``.
+
+    Positions in units (world frame), headings in radians (world frame, CCW from +x),
+    speeds in units/s (moving-obstacle ``speeds`` are per segment, already multiplied by
+    ``v_max``; a 2-vertex path has two segments, there and back), ``sensor_range`` in
+    units from the robot's *surface* (SPEC §3), ``accel_max`` in units/s² per wheel.
+    Scenarios with walls or polygon obstacles are refused (ValueError): the benchmark scene
+    ``paper-dynamic`` has neither.
+    """
+    if scenario.all_walls():
+        raise ValueError(f"{scenario.name}: walls and polygons are not translated to IR-SIM")
+    rp = config.robot
+    return {
+        "name": scenario.name,
+        "dt": config.dt,
+        "ticks": int(ticks),
+        "width": scenario.arena.width,
+        "height": scenario.arena.height,
+        "v_max": rp.v_max,
+        "wheel_base": rp.wheel_base,
+        "accel_max": rp.accel_max if math.isfinite(rp.accel_max) else math.inf,
+        "goal_tolerance": config.navigator.goal_tolerance,
+        "sensor_range": config.sensors.range,
+        "beams": 16,
+        "robots": [
+            {
+                "name": r.name,
+                "start": list(r.start),
+                "target": list(r.target),
+                "heading": r.initial_heading_rad,
+                "radius": r.radius,
+            }
+            for r in scenario.robots
+        ],
+        "static": [
+            {"name": o.name, "center": list(o.center), "radius": o.radius}
+            for o in scenario.static_obstacles
+        ],
+        "moving": [
+            {
+                "name": o.name,
+                "radius": o.radius,
+                "vertices": [list(v) for v in o.vertices],
+                "speeds": [s * rp.v_max for s in o.segment_speeds()],
+            }
+            for o in scenario.moving_obstacles
+        ],
+    }
+
+
+def peer_python(name: str) -> Path:
+    """The Python of peer environment ``name`` (``benchmarks/.venvs/<name>``), made once.
+
+    On first use (or when :data:`PEER_REQUIREMENTS` changed) this runs
+    ``python -m venv benchmarks/.venvs/<name>`` with the harness's interpreter, then
+    ``pip install`` of the requirements in it (network or pip cache needed), and writes a
+    marker last, so an interrupted build is redone. Raises RuntimeError if pip fails.
+    """
+    reqs = PEER_REQUIREMENTS[name]
+    venv = VENVS / name
+    python = venv / "bin" / "python"
+    ready = venv / _READY
+    wanted = "\n".join(reqs) + "\n"
+    if python.exists() and ready.exists() and ready.read_text() == wanted:
+        return python
+    if venv.exists():
+        shutil.rmtree(venv)
+    print(f"  making {venv} (once): venv + pip install {' '.join(reqs)}", file=sys.stderr)
+    subprocess.run([sys.executable, "-m", "venv", str(venv)], check=True)
+    pip = subprocess.run(
+        [str(python), "-m", "pip", "install", "--quiet", "--disable-pip-version-check", *reqs],
+        capture_output=True,
+        text=True,
+    )
+    if pip.returncode != 0:
+        tail = (pip.stderr.strip().splitlines() or ["(no output)"])[-1]
+        raise RuntimeError(f"pip install {' '.join(reqs)} into {venv} failed: {tail}")
+    ready.write_text(wanted)
+    return python
+
+
+def run_worker(python: str | Path, script: Path, job: dict[str, Any]) -> dict[str, Any]:
+    """Run ``python script`` with ``job`` as JSON on stdin; return its last stdout line, parsed.
+
+    Raises RuntimeError with the worker's last stderr line if it fails.
+    """
+    proc = subprocess.run(
+        [str(python), str(script)], input=json.dumps(job), capture_output=True, text=True
+    )
+    lines = proc.stdout.strip().splitlines()
+    if proc.returncode != 0 or not lines:
+        tail = (proc.stderr.strip().splitlines() or ["(no output)"])[-1]
+        raise RuntimeError(f"{script.name} failed (exit {proc.returncode}): {tail}")
+    return json.loads(lines[-1])
