@@ -9,7 +9,6 @@ from __future__ import annotations
 
 import argparse
 import datetime as dt
-import json
 import math
 import os
 import platform
@@ -47,10 +46,6 @@ warnings.filterwarnings("ignore", category=DeprecationWarning)
 
 SYSTEMS = ("oa_flc", "to_flc")
 SCENARIOS = ("paper-no-obstacles", "paper-static", "paper-dynamic")
-#: circle radius = CIRCLE_K * sqrt(N) [units]: fixed robots per unit area of the disc.
-CIRCLE_K = 50.0
-SCALING_TIME_LIMIT = 5.0  # simulated seconds
-SCALING_BUDGET_S = 60.0  # skip an N whose estimated wall time exceeds this
 
 TARGETS = {
     "single": 1000.0,  # x faster than the fastest peer, per single decision
@@ -350,98 +345,49 @@ def bench_irsim(quick: bool, runs: list[dict[str, Any]] | None) -> dict[str, Any
 
 # -- 3. scaling ------------------------------------------------------------------------------
 
-_CHILD = r"""
-import json, math, resource, sys, time
-from fuzzynav.scenario import ArenaSpec, RobotSpec, Scenario
-from fuzzynav.simulate import run
-
-def circle(n, k, limit):
-    rad = k * math.sqrt(n)
-    side = 2 * rad + 40.0
-    c = side / 2
-    robots = []
-    for i in range(n):
-        a = 2 * math.pi * i / n
-        ca, sa = math.cos(a), math.sin(a)
-        robots.append(RobotSpec(name=f"r{i}", start=(c + rad * ca, c + rad * sa),
-                                target=(c - rad * ca, c - rad * sa)))
-    return Scenario(name=f"circle-{n}", arena=ArenaSpec(width=side, height=side),
-                    time_limit=limit, robots=robots)
-
-n, k, limit = int(sys.argv[1]), float(sys.argv[2]), float(sys.argv[3])
-run(circle(10, k, 1.0))  # warm-up
-rss0 = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss
-s = circle(n, k, limit)
-t0 = time.perf_counter()
-traj = run(s)
-wall = time.perf_counter() - t0
-ticks = len(traj.t)
-rss = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss
-del traj
-import tracemalloc
-tracemalloc.start()
-run(s)  # a second, untimed run: peak of Python-level allocations (numpy included)
-traced = tracemalloc.get_traced_memory()[1]
-tracemalloc.stop()
-print(json.dumps({"n": n, "wall": wall, "ticks": ticks,
-                  "maxrss_kib": rss, "maxrss_before_kib": rss0, "traced_peak": traced}))
-"""
-
 
 def bench_scaling(quick: bool) -> list[dict[str, Any]]:
-    ns = [10, 100] if quick else [10, 100, 1000, 10_000]
-    rows: list[dict[str, Any]] = []
-    for n in ns:
-        if len(rows) >= 2:  # extrapolate from the last two sizes
-            (a, b) = rows[-2], rows[-1]
-            expo = math.log(b["wall"] / a["wall"]) / math.log(b["n"] / a["n"])
-            est = b["wall"] * (n / b["n"]) ** expo
-            if est > SCALING_BUDGET_S:
-                rows.append({"n": n, "skipped": f"est. {est:.0f} s (~N^{expo:.2f}) > budget"})
-                continue
-        cmd = [sys.executable, "-c", _CHILD, str(n), str(CIRCLE_K), str(SCALING_TIME_LIMIT)]
-        out = subprocess.run(cmd, check=True, capture_output=True, text=True).stdout
-        r = json.loads(out.strip().splitlines()[-1])
-        r["ticks_per_s"] = r["ticks"] / r["wall"]
-        r["robot_ticks_per_s"] = r["ticks"] * n / r["wall"]
-        rows.append(r)
-        print(f"  scaling N={n}: done", file=sys.stderr)
-    return rows
+    """Section 3: both scenes of ``benchmarks/scaling.py`` at N = 10 .. 10,000."""
+    from scaling import bench_scaling as scaling_rows
+
+    return scaling_rows(quick)
+
+
+def bench_log_levels(quick: bool) -> list[dict[str, Any]]:
+    """Section 3b: peak memory of each log level (``benchmarks/scaling.py``)."""
+    from scaling import bench_log_levels as level_rows
+
+    return level_rows(quick)
 
 
 # -- profile -------------------------------------------------------------------------------
 
 
-def profile_dynamic(top: int = 15) -> str:
-    """cProfile of one (warmed-up) paper-dynamic run: top fuzzynav/numpy entries."""
-    import cProfile
-    import pstats
-
+def profile_dynamic() -> str:
+    """pyinstrument profile of three warmed-up paper-dynamic runs (the call tree)."""
+    try:
+        from pyinstrument import Profiler
+    except ImportError:
+        return "### Where the time goes\n\npyinstrument is not installed (bench extra).\n"
     from fuzzynav.io import load_scenario
     from fuzzynav.simulate import run
 
     scenario = load_scenario("paper-dynamic")
     run(scenario)
-    prof = cProfile.Profile()
-    prof.enable()
-    run(scenario)
-    prof.disable()
-    stats = pstats.Stats(prof)
-    total = stats.total_tt  # type: ignore[attr-defined]
-    entries = []
-    for (file, line, func), (_cc, nc, tt, ct, _callers) in stats.stats.items():  # type: ignore[attr-defined]
-        short = file.split("site-packages/")[-1].split("src/")[-1]
-        entries.append((ct, tt, nc, f"{short}:{line}({func})"))
-    entries.sort(reverse=True)
-    body = [
-        [name, str(nc), f"{ct * 1e3:.1f}", f"{100 * ct / total:.0f}%", f"{tt * 1e3:.1f}"]
-        for ct, tt, nc, name in entries[:top]
-    ]
-    head = (
-        f"### Where the time goes: cProfile of one paper-dynamic run ({total * 1e3:.0f} ms "
-        "under the profiler, after a warm-up run; sorted by cumulative time)\n\n"
+    prof = Profiler(interval=0.0002)
+    prof.start()
+    for _ in range(3):
+        run(scenario)
+    prof.stop()
+    text = prof.output_text(unicode=False, color=False, show_all=False)
+    tree = "\n".join(line for line in text.splitlines() if line.strip())
+    (HERE / "profiles").mkdir(exist_ok=True)
+    (HERE / "profiles" / "paper-dynamic-after.txt").write_text(text, encoding="utf-8")
+    return (
+        "### Where the time goes: pyinstrument, three warmed-up paper-dynamic runs\n\n"
+        "(The profile of the code before the optimisation is "
+        "`benchmarks/profiles/paper-dynamic-before.txt`.)\n\n```\n" + tree + "\n```\n"
     )
-    return head + table(["function", "calls", "cum ms", "cum %", "own ms"], body) + "\n"
 
 
 # -- report ----------------------------------------------------------------------------------
@@ -631,49 +577,65 @@ def report_irsim(ir: dict[str, Any]) -> str:
 
 def report_scaling(scaling: list[dict]) -> str:
     out = [
-        f"### 3. Scaling (antipodal circle, radius {CIRCLE_K:g}·√N, "
-        f"{SCALING_TIME_LIMIT:g} s simulated, one subprocess per N)\n"
+        "### 3. Scaling (one subprocess per run, outcomes-only log; `benchmarks/scaling.py`)\n\n"
+        "`circle`: antipodal swap, robots ~12.6 units apart along the circle, N/10 static "
+        "disks inside. `random`: one robot per 40×40 units swapping places, N/4 static "
+        "disks.\n"
     ]
-    body = []
-    for r in scaling:
-        if "skipped" in r:
-            body.append([f"{r['n']:,}", "skipped", r["skipped"], "", "", "", "", ""])
-            continue
-        body.append(
-            [
-                f"{r['n']:,}",
-                str(r["ticks"]),
-                fmt_time(r["wall"]),
-                f"{r['ticks_per_s']:,.1f}",
-                f"{r['robot_ticks_per_s']:,.0f}",
-                f"{r['maxrss_kib'] / 1024:.0f} MiB",
-                f"{(r['maxrss_kib'] - r['maxrss_before_kib']) / 1024:.1f} MiB",
-                f"{r['traced_peak'] / 2**20:.1f} MiB",
-            ]
-        )
+    body = [
+        [
+            r["scene"],
+            f"{r['n']:,}",
+            str(r["ticks"]),
+            fmt_time(r["wall"]),
+            f"{r['ticks_per_s']:,.1f}",
+            f"{r['robot_ticks_per_s']:,.0f}",
+            f"{r['us_per_robot_tick']:.2f}",
+            f"{(r['maxrss_kib'] - r['maxrss_before_kib']) / 1024:.1f} MiB",
+        ]
+        for r in scaling
+    ]
     out.append(
         table(
             [
+                "scene",
                 "N",
                 "ticks",
                 "wall",
                 "ticks/s",
                 "robot-ticks/s",
-                "peak RSS",
-                "RSS growth in run",
-                "tracemalloc peak",
+                "µs/robot-tick",
+                "RSS growth",
             ],
             body,
         )
     )
     out.append(
-        "\nPeak RSS is the subprocess's `ru_maxrss` (includes the interpreter and all imports); "
-        "RSS growth is that peak minus the peak after imports and a warm-up run (N=10, 1 s), "
-        "i.e. what the run itself added (0 = fitted in memory already reserved); tracemalloc "
-        "peak is the peak of Python-level allocations (numpy arrays included) during a "
-        "second, untimed run of the same scenario.\n"
+        "\nRSS growth: the subprocess's peak RSS minus its peak after imports and a warm-up "
+        "run (what the run itself added).\n"
     )
     return "\n".join(out)
+
+
+def report_log_levels(levels: list[dict]) -> str:
+    names = {1: "every tick", 10: "every 10 ticks", 0: "outcomes only"}
+    body = [
+        [
+            names.get(r["log_every"], f"every {r['log_every']}"),
+            f"{r['n']:,}",
+            str(r["ticks"]),
+            str(r["rows"]),
+            f"{r['log_bytes'] / 2**20:,.1f} MiB",
+            f"{(r['maxrss_kib'] - r['maxrss_before_kib']) / 1024:,.0f} MiB",
+            fmt_time(r["wall"]),
+        ]
+        for r in levels
+    ]
+    return (
+        "### 3b. Log levels (`random` scene, `simulate.run(log_every=...)`)\n\n"
+        + table(["level", "N", "ticks", "rows", "log arrays", "RSS growth", "wall"], body)
+        + "\n"
+    )
 
 
 def _status(ok: bool, miss: str) -> str:
@@ -739,31 +701,22 @@ def report_targets(
     elif irsim:
         body.append(["≥20× IR-SIM's ticks/s on paper-dynamic", "IR-SIM unavailable", "unknown"])
     if scaling:
-        big = [r for r in scaling if r["n"] == 10_000 and "skipped" not in r]
-        biggest = max((r for r in scaling if "skipped" not in r), key=lambda r: r["n"])
+        big = [r for r in scaling if r["n"] == 10_000]
         if big:
-            rt = big[0]["robot_ticks_per_s"]
+            worst = min(big, key=lambda r: r["robot_ticks_per_s"])
+            rt = worst["robot_ticks_per_s"]
             body.append(
                 [
                     "≥200,000 robot-ticks/s at N=10,000",
-                    f"{rt:,.0f}",
+                    f"{rt:,.0f} (`{worst['scene']}`, the slower scene)",
                     _status(
-                        rt >= TARGETS["robot_ticks"], f"{TARGETS['robot_ticks'] / rt:.0f}× too slow"
+                        rt >= TARGETS["robot_ticks"],
+                        f"{TARGETS['robot_ticks'] / rt:.1f}× too slow",
                     ),
                 ]
             )
         else:
-            rt = biggest["robot_ticks_per_s"]
-            body.append(
-                [
-                    "≥200,000 robot-ticks/s at N=10,000",
-                    f"not measured; {rt:,.0f} at N={biggest['n']:,}",
-                    f"not met (already {TARGETS['robot_ticks'] / rt:.0f}× short at "
-                    f"N={biggest['n']:,})"
-                    if rt < TARGETS["robot_ticks"]
-                    else "unknown",
-                ]
-            )
+            body.append(["≥200,000 robot-ticks/s at N=10,000", "not measured (--quick)", ""])
     return "### Targets of the issue\n\n" + table(["target", "now", "status"], body)
 
 
@@ -773,6 +726,7 @@ def report(
     scaling: list[dict] | None,
     quick: bool,
     irsim: dict[str, Any] | None = None,
+    levels: list[dict] | None = None,
 ) -> str:
     """The markdown tables of the sections that ran (None = not run), then the targets."""
     out = []
@@ -784,6 +738,8 @@ def report(
         out.append(report_irsim(irsim))
     if scaling:
         out.append(report_scaling(scaling))
+    if levels:
+        out.append(report_log_levels(levels))
     out.append(report_targets(fuzzy, runs, irsim, scaling))
     if quick:
         out.append("\n(--quick mode: fewer repeats, smaller grids, N ≤ 100.)")
@@ -807,8 +763,9 @@ sections (all by default, in this order):
            pyfuzzylite (benchmarks/.venvs/fuzzylite, made once: it pins numpy < 2)
   runs     whole runs of the three paper scenarios
   irsim    paper-dynamic in IR-SIM (pip install ir-sim; part of the bench extra) vs ours
-  scaling  N = 10 .. 10,000 robots, one subprocess per N
-  profile  cProfile of one paper-dynamic run
+  scaling  N = 10 .. 10,000 robots (two scenes) and the log levels' memory,
+           one subprocess per run (benchmarks/scaling.py)
+  profile  pyinstrument profile of paper-dynamic (also written to benchmarks/profiles/)
 
 examples:
   python benchmarks/run.py                     # everything; appends to RESULTS.md
@@ -840,7 +797,8 @@ def main(argv: list[str] | None = None) -> int:
     runs = bench_runs(args.quick) if "runs" in only else None
     irsim = bench_irsim(args.quick, runs) if "irsim" in only else None
     scaling = bench_scaling(args.quick) if "scaling" in only else None
-    body = report(fuzzy, runs, scaling, args.quick, irsim)
+    levels = bench_log_levels(args.quick) if "scaling" in only else None
+    body = report(fuzzy, runs, scaling, args.quick, irsim, levels)
     if "profile" in only:
         body += "\n" + profile_dynamic()
     print(body)

@@ -84,7 +84,12 @@ def test_check_bodies_equals_the_numpy_functions(seed, n, offset):
     wa = rng.uniform(0, 60, (2, 2))
     wb = rng.uniform(0, 60, (2, 2))
     target = rng.uniform(0, 60, (n, 2))
-    got = check_bodies(pose, offset, r, sc, sr, mc, mr, wa, wb, target)
+    collided = rng.random(n) < 0.3
+    active = ~collided & (rng.random(n) < 0.8)
+    tol = float(rng.uniform(0, 30))
+    *got, pending = check_bodies(
+        pose, offset, r, sc, sr, mc, mr, wa, wb, target, collided, active, tol
+    )
     centers = body_center(pose, offset)
     disk_c = np.concatenate([centers, sc, mc])
     disk_r = np.concatenate([r, sr, mr])
@@ -92,3 +97,4 @@ def test_check_bodies_equals_the_numpy_functions(seed, n, offset):
     dist = np.hypot(*(target - centers).T)
     for a, b in zip(got, (centers, disk_c, disk_r, gap, nearest, dist), strict=True):
         np.testing.assert_array_equal(a, b)
+    assert pending == bool(np.any((gap < 0) & ~collided) or np.any((dist <= tol) & active))

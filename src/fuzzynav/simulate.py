@@ -25,8 +25,8 @@ from fuzzynav.controllers.base import Controller, Observation, Truth, make_contr
 from fuzzynav.geometry import _half_angle_cos_sin
 from fuzzynav.kinematics import advance
 from fuzzynav.scenario import Scenario
-from fuzzynav.sensors import _RANGE_MARGIN, N_SENSORS, read_sensors, sensor_directions
-from fuzzynav.spatial import check_bodies, nearest_along_beams
+from fuzzynav.sensors import _RANGE_MARGIN, N_SENSORS, SENSOR_BEARINGS_RAD, read_sensors
+from fuzzynav.spatial import check_bodies, noiseless_readings
 from fuzzynav.trajectory import ARRIVED, COLLIDED, Event, Trajectory
 from fuzzynav.world import Layout, WorldState
 
@@ -255,12 +255,21 @@ def _sensing(
     wb = np.ascontiguousarray(layout.walls_b)
 
     def sense(c: np.ndarray, h: np.ndarray, dc: np.ndarray, dr: np.ndarray) -> np.ndarray:
-        directions = sensor_directions(h)
-        nearest, _ = nearest_along_beams(
-            c, directions, r_body, self_index, cb, sb, rho, _RANGE_MARGIN, dc, dr, wa, wb, 0.0
+        return noiseless_readings(
+            c,
+            h,
+            SENSOR_BEARINGS_RAD,
+            r_body,
+            self_index,
+            cb,
+            sb,
+            rho,
+            _RANGE_MARGIN,
+            dc,
+            dr,
+            wa,
+            wb,
         )
-        readings = np.maximum(nearest - r_body[:, None], 0.0)
-        return np.where(readings < rho, readings, rho)
 
     return sense
 
@@ -294,7 +303,7 @@ def _check(
     Returns the robots' body centres (N, 2), all disks (centres (B, 2), radii (B,)) and
     the clearances (N,) at this state, which the next tick senses and logs.
     """
-    centers, disk_c, disk_r, gap, nearest, dist = check_bodies(
+    centers, disk_c, disk_r, gap, nearest, dist, pending = check_bodies(
         state.pose,
         cfg.robot.axle_offset,
         layout.robot_radius,
@@ -305,7 +314,12 @@ def _check(
         layout.walls_a,
         layout.walls_b,
         layout.target,
+        state.collided,
+        state.active,
+        cfg.navigator.goal_tolerance,
     )
+    if not pending:
+        return centers, disk_c, disk_r, gap
     names = layout.body_names + layout.wall_names
     kinds = layout.body_kinds + layout.wall_kinds
     for i in np.flatnonzero((gap < 0) & ~state.collided):

@@ -473,6 +473,9 @@ def check_bodies(
     walls_a: FloatArray,
     walls_b: FloatArray,
     target: FloatArray,
+    collided: NDArray[np.bool_],
+    active: NDArray[np.bool_],
+    goal_tolerance: float,
 ):
     """The per-tick body state, compiled (what ``simulate._check`` needs).
 
@@ -480,7 +483,9 @@ def check_bodies(
     all disks in body order (centres ``(B, 2)``, radii ``(B,)``: robots, static, moving),
     the clearances and nearest bodies (:func:`nearest_surfaces`) and each robot's true
     distance to its target ``(N,)`` [units, world frame]; bit-identical to the numpy
-    functions named.
+    functions named. The last value, ``pending``, is true when some robot not yet
+    collided overlaps a body or some active robot is within ``goal_tolerance`` of its
+    target (then the caller records the events).
     """
     n = pose.shape[0]
     s = static_centers.shape[0]
@@ -506,4 +511,60 @@ def check_bodies(
         disk_c[n + s + j] = moving_centers[j]
         disk_r[n + s + j] = moving_radii[j]
     gap, nearest = nearest_surfaces(centers, robot_radius, disk_c, disk_r, walls_a, walls_b)
-    return centers, disk_c, disk_r, gap, nearest, dist
+    pending = False
+    for i in range(n):
+        if (gap[i] < 0 and not collided[i]) or (dist[i] <= goal_tolerance and active[i]):
+            pending = True
+    return centers, disk_c, disk_r, gap, nearest, dist, pending
+
+
+@njit(cache=True)
+def noiseless_readings(
+    origins: FloatArray,
+    headings: FloatArray,
+    bearings: FloatArray,
+    body_radii: FloatArray,
+    self_index: IntArray,
+    beta_cos: float,
+    beta_sin: float,
+    rho: float,
+    margin: float,
+    centers: FloatArray,
+    radii: FloatArray,
+    walls_a: FloatArray,
+    walls_b: FloatArray,
+) -> FloatArray:
+    """Noise-free readings ``(N, S)`` [units, from the surface; ``rho`` = no echo].
+
+    The compiled equivalent of :func:`fuzzynav.sensors.read_sensors` without noise or
+    dropout: beam directions ``headings[:, None] + bearings`` [rad, world frame], the
+    nearest body along each (:func:`nearest_along_beams`), minus the body radius,
+    clipped at 0, and ``rho`` where that is not below ``rho``.
+    """
+    n = origins.shape[0]
+    s = bearings.shape[0]
+    directions = np.empty((n, s))
+    for i in range(n):
+        for j in range(s):
+            directions[i, j] = headings[i] + bearings[j]
+    dist, _ = nearest_along_beams(
+        origins,
+        directions,
+        body_radii,
+        self_index,
+        beta_cos,
+        beta_sin,
+        rho,
+        margin,
+        centers,
+        radii,
+        walls_a,
+        walls_b,
+        0.0,
+    )
+    out = np.empty((n, s))
+    for i in range(n):
+        for j in range(s):
+            r = max(dist[i, j] - body_radii[i], 0.0)
+            out[i, j] = r if r < rho else rho
+    return out
