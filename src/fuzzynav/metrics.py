@@ -1,4 +1,12 @@
-"""Per-robot outcomes and metrics of a run (SPEC §10): pure functions of a Trajectory."""
+"""Per-robot outcomes and metrics of a run: pure functions of a Trajectory.
+
+:func:`summarize` gives the outcomes of SPEC §10 (what ``fuzzynav run`` prints and
+``metrics.json`` holds). :func:`robot_metrics` and :func:`run_metrics` give the
+benchmark metrics of issue 4 (success, collisions by kind, timeout, SPL, extra time,
+danger fraction, smoothness, decision time), whose names and SQLite types are
+:data:`ROBOT_METRICS` and :data:`RUN_METRICS`; ``docs/metrics.md`` defines each one.
+No plotting, no file I/O.
+"""
 
 from __future__ import annotations
 
@@ -7,10 +15,11 @@ from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
+from fuzzynav.kinematics import body_velocity
 from fuzzynav.trajectory import OA, OA_SPECIAL
 
 if TYPE_CHECKING:
-    from fuzzynav.trajectory import Trajectory
+    from fuzzynav.trajectory import Event, Trajectory
 
 
 #: A robot times out if it has not arrived within ``TIMEOUT_FACTOR`` times its
@@ -99,4 +108,281 @@ def summarize(traj: Trajectory) -> dict[str, Any]:
         "duration": float(traj.t[-1]),
         "success": all(r["outcome"] == "arrived" for r in robots),
         "robots": robots,
+    }
+
+
+# --------------------------------------------------------------------------- benchmark metrics
+#
+# docs/metrics.md spells out every definition below, with its units and edge cases.
+
+#: Danger distance [units]: a robot is "in danger" while its clearance (surface distance to
+#: the nearest other body) is below this. One fixed number for every planner and
+#: configuration (not ``navigator.D_safe``, which is a parameter of the fuzzy method):
+#: 5 units = 1.25 robot radii, 1.25 s of travel at v_max = 4 units/s.
+DANGER_DISTANCE = 5.0  # [units]
+
+#: The body kinds of :attr:`~fuzzynav.trajectory.Event.other_kind`, mapped to the three
+#: collision classes of the benchmark: walls and polygons are static bodies.
+COLLISION_CLASSES: dict[str, str] = {
+    "robot": "robot",
+    "static": "static",
+    "wall": "static",
+    "polygon": "static",
+    "moving": "moving",
+}
+
+#: Metrics of one robot of one run: name -> SQLite column type, in column order.
+ROBOT_METRICS: dict[str, str] = {
+    "success": "INTEGER",
+    "collision": "INTEGER",
+    "collision_robot": "INTEGER",
+    "collision_static": "INTEGER",
+    "collision_moving": "INTEGER",
+    "collision_with": "TEXT",
+    "collision_time": "REAL",
+    "timeout": "INTEGER",
+    "time_limit": "REAL",
+    "time_to_goal": "REAL",
+    "straight_line": "REAL",
+    "shortest_path": "REAL",
+    "straight_time": "REAL",
+    "extra_time": "REAL",
+    "path_length": "REAL",
+    "path_ratio": "REAL",
+    "spl": "REAL",
+    "min_clearance": "REAL",
+    "danger_fraction": "REAL",
+    "mean_abs_accel": "REAL",
+    "mean_abs_angular_accel": "REAL",
+    "decision_time_us": "REAL",
+}
+
+#: Metrics of a whole run: name -> SQLite column type, in column order.
+RUN_METRICS: dict[str, str] = {
+    "n_robots": "INTEGER",
+    "success": "INTEGER",
+    "success_rate": "REAL",
+    "collision_rate": "REAL",
+    "collision_robot_rate": "REAL",
+    "collision_static_rate": "REAL",
+    "collision_moving_rate": "REAL",
+    "timeout_rate": "REAL",
+    "mean_time_to_goal": "REAL",
+    "mean_spl": "REAL",
+    "min_clearance": "REAL",
+    "danger_fraction": "REAL",
+    "decision_time_us": "REAL",
+    "sim_time": "REAL",
+    "ticks": "INTEGER",
+}
+
+#: A metric value as stored in SQLite (None = NULL = undefined).
+MetricValue = float | int | str | None
+
+
+def _row_of(time: float, dt: float) -> int:
+    """Log row of an event time [s] (row k is the state at ``t[k] = k dt``)."""
+    return round(time / dt)
+
+
+def _first_events(traj: Trajectory) -> dict[str, Event]:
+    """Each robot's first arrival or collision: a robot stops at the first of them."""
+    first: dict[str, Event] = {}
+    for e in traj.events:
+        if e.kind in ("arrived", "collision") and e.robot not in first:
+            first[e.robot] = e
+    return first
+
+
+def decisions_made(traj: Trajectory) -> int:
+    """Number of robot-decisions in a run: the sum over robots of their active ticks.
+
+    A robot that arrived or collided at row ``k`` was active (its controller output was
+    applied) at rows ``0 .. k - 1``; any other robot at every row but the last, which is
+    the final state and has no decision.
+    """
+    last = traj.t.size - 1
+    first = _first_events(traj)
+    total = 0
+    for name in traj.robot_names:
+        e = first.get(name)
+        total += min(_row_of(e.time, traj.dt), last) if e is not None else last
+    return total
+
+
+def decision_time_us(traj: Trajectory) -> float | None:
+    """Controller wall time per robot-decision [microseconds]; None if not measured.
+
+    ``traj.controller_seconds / decisions_made(traj) * 1e6``: the controller decides for
+    all robots at once, so every robot of a run gets this same value. A measurement on
+    this machine, not part of the deterministic log (a run loaded from disk has none).
+    """
+    n = decisions_made(traj)
+    seconds = traj.controller_seconds
+    if n == 0 or not math.isfinite(seconds):
+        return None
+    return float(seconds / n * 1e6)
+
+
+def smoothness(
+    wheels: np.ndarray, wheel_base: float, dt: float
+) -> tuple[float | None, float | None]:
+    """Mean |dv/dt| and mean |d omega/dt| of the body velocity given by wheel speeds.
+
+    Parameters
+    ----------
+    wheels : (K, 2) wheel speeds [v_L, v_R, units/s] applied over K consecutive ticks
+    wheel_base : wheel separation L [units]
+    dt : tick [s]
+
+    Returns
+    -------
+    mean_abs_accel : mean over the K - 1 tick-to-tick changes of |v_{k+1} - v_k| / dt
+        [units/s^2], v = (v_L + v_R) / 2; None when K < 2
+    mean_abs_angular_accel : the same for omega = (v_R - v_L) / L [rad/s^2]
+
+    Examples
+    --------
+    >>> smoothness(np.array([[0.0, 0.0], [1.0, 1.0], [1.0, 1.0]]), 8.0, 0.1)
+    (5.0, 0.0)
+    """
+    if wheels.shape[0] < 2:
+        return None, None
+    v, omega = body_velocity(wheels, wheel_base)
+    accel = np.abs(np.diff(v)) / dt
+    angular = np.abs(np.diff(omega)) / dt
+    return float(accel.mean()), float(angular.mean())
+
+
+def robot_metrics(traj: Trajectory) -> list[dict[str, MetricValue]]:
+    """Benchmark metrics of every robot of a run; ``docs/metrics.md`` defines each.
+
+    Each robot is judged in its own window: up to its first arrival or collision, or,
+    if neither happened by then, up to its deadline ``min(time_limit_for(straight_line,
+    v_max), end of the run)``; events after the deadline do not count. Exactly one of
+    ``success``, ``collision`` and ``timeout`` is 1. Lengths in units, times in seconds,
+    positions in the world frame.
+
+    Parameters
+    ----------
+    traj : the run
+
+    Returns
+    -------
+    list of dict
+        One dict per robot, in scenario order: ``"robot"`` (its name) and the keys of
+        :data:`ROBOT_METRICS`, as plain Python numbers; None where a metric is undefined
+        (e.g. ``time_to_goal`` of a robot that did not succeed).
+    """
+    dt = traj.dt
+    last = traj.t.size - 1
+    v_max = traj.config.robot.v_max
+    tolerance = traj.config.navigator.goal_tolerance
+    wheel_base = traj.config.robot.wheel_base
+    first = _first_events(traj)
+    per_decision = decision_time_us(traj)
+    out: list[dict[str, MetricValue]] = []
+    for i, spec in enumerate(traj.scenario.robots):
+        straight = math.dist(spec.start, spec.target)
+        shortest = max(straight - tolerance, 0.0)  # the shortest path that arrives
+        limit = float(time_limit_for(straight, v_max))
+        event = first.get(spec.name)
+        if event is not None and event.time > limit + 1e-9:
+            event = None  # it came after the robot's deadline: the robot timed out first
+        if event is not None:
+            end_row = min(_row_of(event.time, dt), last)
+        else:
+            end_row = min(math.floor(limit / dt + 1e-9), last)
+        arrived = event is not None and event.kind == "arrived"
+        collided = event is not None and event.kind == "collision"
+        kind = COLLISION_CLASSES.get(event.other_kind, "static") if collided else ""
+
+        steps = np.diff(traj.pose[: end_row + 1, i, :2], axis=0)
+        path = float(np.hypot(steps[:, 0], steps[:, 1]).sum())
+        min_clear = float(traj.clearance[: end_row + 1, i].min())
+        in_danger = traj.clearance[:end_row, i] < DANGER_DISTANCE
+        accel, angular = smoothness(traj.wheels[:end_row, i], wheel_base, dt)
+        time_to_goal = float(event.time) if arrived and event is not None else None
+        straight_time = shortest / v_max
+        if arrived:
+            spl = shortest / max(path, shortest) if max(path, shortest) > 0 else 1.0
+        else:
+            spl = 0.0
+        out.append(
+            {
+                "robot": spec.name,
+                "success": int(arrived),
+                "collision": int(collided),
+                "collision_robot": int(kind == "robot"),
+                "collision_static": int(kind == "static"),
+                "collision_moving": int(kind == "moving"),
+                "collision_with": event.other if collided and event is not None else None,
+                "collision_time": float(event.time) if collided and event is not None else None,
+                "timeout": int(event is None),
+                "time_limit": limit,
+                "time_to_goal": time_to_goal,
+                "straight_line": straight,
+                "shortest_path": shortest,
+                "straight_time": straight_time,
+                "extra_time": None if time_to_goal is None else time_to_goal - straight_time,
+                "path_length": path,
+                "path_ratio": path / shortest if arrived and shortest > 0 else None,
+                "spl": spl,
+                "min_clearance": min_clear if math.isfinite(min_clear) else None,
+                "danger_fraction": float(in_danger.mean()) if end_row > 0 else None,
+                "mean_abs_accel": accel,
+                "mean_abs_angular_accel": angular,
+                "decision_time_us": per_decision,
+            }
+        )
+    return out
+
+
+def _mean(values: list[MetricValue]) -> float | None:
+    """Mean of the defined (not None) values, or None if there are none."""
+    xs = [float(v) for v in values if v is not None]
+    return float(np.mean(xs)) if xs else None
+
+
+def run_metrics(
+    traj: Trajectory, robots: list[dict[str, MetricValue]] | None = None
+) -> dict[str, MetricValue]:
+    """Benchmark metrics of a whole run; ``docs/metrics.md`` defines each.
+
+    Rates are fractions of the run's robots; means are over the robots where the value
+    is defined.
+
+    Parameters
+    ----------
+    traj : the run
+    robots : its :func:`robot_metrics`, if already computed
+
+    Returns
+    -------
+    dict
+        The keys of :data:`RUN_METRICS`, as plain Python numbers (None = undefined).
+    """
+    rows = robot_metrics(traj) if robots is None else robots
+    n = len(rows)
+
+    def rate(key: str) -> float:
+        return sum(int(r[key] or 0) for r in rows) / n
+
+    clearances = [float(r["min_clearance"]) for r in rows if r["min_clearance"] is not None]
+    return {
+        "n_robots": n,
+        "success": int(all(r["success"] == 1 for r in rows)),
+        "success_rate": rate("success"),
+        "collision_rate": rate("collision"),
+        "collision_robot_rate": rate("collision_robot"),
+        "collision_static_rate": rate("collision_static"),
+        "collision_moving_rate": rate("collision_moving"),
+        "timeout_rate": rate("timeout"),
+        "mean_time_to_goal": _mean([r["time_to_goal"] for r in rows]),
+        "mean_spl": _mean([r["spl"] for r in rows]),
+        "min_clearance": min(clearances) if clearances else None,
+        "danger_fraction": _mean([r["danger_fraction"] for r in rows]),
+        "decision_time_us": decision_time_us(traj),
+        "sim_time": float(traj.t[-1]),
+        "ticks": int(traj.t.size - 1),
     }
