@@ -112,10 +112,14 @@ def _write_figures(traj: Any, out: Path) -> list[Path]:
 
 
 def cmd_run(args: argparse.Namespace) -> int:
+    from fuzzynav.controllers import controller_names
     from fuzzynav.io import load_config, load_scenario
     from fuzzynav.runlog import save_run
     from fuzzynav.simulate import run
 
+    if args.controller not in controller_names():
+        known = ", ".join(controller_names())
+        raise InputError(None, "--controller", f"unknown {args.controller!r}; known: {known}")
     scenario = load_scenario(args.scenario)
     config = load_config(args.config)
     out = _output_dir(Path(args.out) if args.out else Path("runs") / scenario.name)
@@ -127,7 +131,14 @@ def cmd_run(args: argparse.Namespace) -> int:
         amount="{task.completed:.1f}/{task.total:.0f} s simulated",
     )
     try:
-        traj = run(scenario, config, seed=args.seed, progress=bar)
+        traj = run(
+            scenario,
+            config,
+            seed=args.seed,
+            controller=args.controller,
+            progress=bar,
+            log_every=args.log_every,
+        )
     finally:
         bar.close()
     paths = save_run(traj, out)
@@ -247,6 +258,10 @@ def _fps(text: str) -> int:
 
 
 def cmd_scenarios(args: argparse.Namespace) -> int:
+    if args.scenarios_command == "families":
+        return _cmd_families()
+    if args.scenarios_command == "generate":
+        return _cmd_generate(args)
     from fuzzynav.io import builtin_scenarios
 
     con = _console()
@@ -255,13 +270,81 @@ def cmd_scenarios(args: argparse.Namespace) -> int:
     return 0
 
 
+def _cmd_families() -> int:
+    from fuzzynav.families import family_description, family_names, family_parameters
+
+    con = _console()
+    for name in family_names():
+        con.print(f"{name:12s} {family_description(name)}", soft_wrap=True)
+        params = ", ".join(f"{k}={_yaml_scalar(v)}" for k, v in family_parameters(name).items())
+        con.print(f"{'':12s}   {params}", soft_wrap=True)
+    return 0
+
+
+def _yaml_scalar(value: Any) -> str:
+    import yaml
+
+    return str(yaml.safe_dump(value, default_flow_style=True)).removesuffix("\n...\n").strip()
+
+
+def _param(text: str) -> tuple[str, Any]:
+    """``key=value`` of ``--param``; the value is read as a YAML scalar (8, 0.5, null)."""
+    import yaml
+
+    key, sep, raw = text.partition("=")
+    if not sep or not key.strip():
+        raise argparse.ArgumentTypeError(f"expected key=value, got {text!r}")
+    try:
+        value = yaml.safe_load(raw) if raw.strip() else None
+    except yaml.YAMLError:
+        raise argparse.ArgumentTypeError(f"{key}: not a YAML scalar: {raw!r}") from None
+    if isinstance(value, list | dict):
+        raise argparse.ArgumentTypeError(f"{key}: expected a single value, got {raw!r}")
+    return key.strip(), value
+
+
+def _cmd_generate(args: argparse.Namespace) -> int:
+    from fuzzynav.families import FamilyError, generate
+    from fuzzynav.io import dump_scenario
+    from fuzzynav.runlog import atomic_write
+
+    params: dict[str, Any] = {}
+    for key, value in args.param or []:
+        if key in params:
+            raise InputError(args.family, f"--param {key}", "given twice")
+        params[key] = value
+    try:
+        scenario = generate(args.family, args.seed, **params)
+    except FamilyError as err:
+        field = f"--param {err.param}" if err.param and err.param != "seed" else ""
+        field = "--seed" if err.param == "seed" else field
+        raise InputError(args.family, field, err.reason) from None
+    text = dump_scenario(scenario)
+    if args.out is None:
+        sys.stdout.write(text)
+        return 0
+    out = Path(args.out)
+    if out.is_dir():
+        raise InputError(str(out), "-o", "is a folder; give a file name, e.g. scenario.yaml")
+    if not out.parent.is_dir():
+        raise InputError(str(out), "-o", f"the folder {out.parent} does not exist")
+    atomic_write(out, lambda p: p.write_text(text, encoding="utf-8"))
+    _console().print(
+        f"wrote {out}: {scenario.name} ({len(scenario.robots)} robots, "
+        f"time limit {scenario.time_limit:.1f} s)"
+    )
+    return 0
+
+
 def cmd_check(args: argparse.Namespace) -> int:
     from fuzzynav.io import load_scenario
 
     s = load_scenario(args.scenario)
     _console().print(
-        f"{args.scenario}: ok: {len(s.robots)} robots, {len(s.static_obstacles)} static "
-        f"and {len(s.moving_obstacles)} moving obstacles, {len(s.all_walls())} walls"
+        f"{args.scenario}: ok: {len(s.robots)} robots, {len(s.static_obstacles)} static, "
+        f"{len(s.moving_obstacles)} moving and {len(s.polygon_obstacles)} polygon obstacles, "
+        f"{s.wall_kinds().count('wall')} walls",
+        soft_wrap=True,
     )
     return 0
 
@@ -303,6 +386,28 @@ def cmd_controllers(args: argparse.Namespace) -> int:
     return 0
 
 
+def cmd_bench(args: argparse.Namespace) -> int:
+    from fuzzynav.bench.command import bench
+
+    return bench(args)
+
+
+def cmd_report(args: argparse.Namespace) -> int:
+    from fuzzynav.bench.report import report_command
+
+    return report_command(args.db, args.out, worst=args.worst)
+
+
+def _log_every(text: str) -> int:
+    try:
+        k = int(text)
+    except ValueError:
+        k = -1
+    if k < 0:
+        raise argparse.ArgumentTypeError(f"must be an integer >= 0, got {text!r}")
+    return k
+
+
 def _seed(text: str) -> int:
     try:
         value = int(text)
@@ -341,14 +446,39 @@ def build_parser() -> argparse.ArgumentParser:
     r.add_argument(
         "--config", default="default", help="built-in config name or YAML path (default: default)"
     )
+    r.add_argument(
+        "--controller",
+        default="fuzzy",
+        help="fuzzy (the paper's navigator, default), goal, apf, vfh, dwa, orca, orca-oracle",
+    )
+    r.add_argument(
+        "--log-every",
+        type=_log_every,
+        default=1,
+        metavar="K",
+        help="log every K-th tick (default 1: every tick); 0 = outcomes only "
+        "(first and final state; events are exact at every level)",
+    )
     r.add_argument("--no-figures", action="store_true", help="write the log only")
     r.add_argument("--animate", action="store_true", help="also write run.gif (20 fps, 2x)")
     r.add_argument("--replay", action="store_true", help="also write replay.html")
     r.add_argument("--quiet", "-q", action="store_true", help="print nothing; use the exit status")
     r.set_defaults(func=cmd_run)
 
-    s = sub.add_parser("scenarios", help="list the built-in scenarios")
+    s = sub.add_parser(
+        "scenarios", help="list the built-in scenarios, list or generate scenario families"
+    )
     s.set_defaults(func=cmd_scenarios)
+    ssub = s.add_subparsers(dest="scenarios_command", required=False)
+    ssub.add_parser("families", help="list the scenario families and their parameters")
+    gen = ssub.add_parser("generate", help="write a scenario of a family (YAML)")
+    gen.add_argument("family", help="a family name (see `fuzzynav scenarios families`)")
+    gen.add_argument("--seed", type=_seed, default=0, help="seed (default: 0)")
+    gen.add_argument(
+        "--param", "-p", type=_param, action="append", metavar="KEY=VALUE",
+        help="a family parameter (repeatable); the value is read as YAML, e.g. n=8",
+    )  # fmt: skip
+    gen.add_argument("--out", "-o", help="YAML file to write (default: standard output)")
 
     c = sub.add_parser("check", help="validate a scenario without running it")
     c.add_argument("scenario")
@@ -384,6 +514,25 @@ def build_parser() -> argparse.ArgumentParser:
     ct.add_argument("names", nargs="*", help="built-in names or YAML paths (default: both)")
     ct.add_argument("--out", "-o", default=".", help="folder for `plot` (default: .)")
     ct.set_defaults(func=cmd_controllers)
+
+    from fuzzynav.bench import command as bc
+
+    b = sub.add_parser("bench", help="run a benchmark suite into SQLite (resumes when rerun)")
+    b.add_argument("--suite", required=True, help="built-in suite (smoke, standard) or YAML path")
+    b.add_argument("--planners", type=bc.planners_arg, help="e.g. fuzzy,apf (default: suite's)")
+    b.add_argument("--seeds", type=bc.seeds_arg, help="N (0..N-1), A..B or 3,5,8 (default: suite)")
+    b.add_argument("--workers", type=bc.workers_arg, help="local processes (default: all cores)")
+    b.add_argument("--db", default="results.sqlite", help="results (default: results.sqlite)")
+    b.add_argument("--scheduler", help="Dask scheduler tcp://HOST:8786 (or $FUZZYNAV_SCHEDULER)")
+    b.add_argument("--retry-errors", action="store_true", help="rerun stored error/timeout runs")
+    b.add_argument("--quiet", "-q", action="store_true", help="no progress bar; summary only")
+    b.set_defaults(func=cmd_bench)
+
+    rep = sub.add_parser("report", help="tables and plots of a benchmark's results database")
+    rep.add_argument("db", help="results database written by `fuzzynav bench`")
+    rep.add_argument("--out", "-o", help="also write report.md and PNG figures in this folder")
+    rep.add_argument("--worst", type=_seed, default=3, help="worst-case path graphs per family")
+    rep.set_defaults(func=cmd_report)
     return p
 
 

@@ -1,0 +1,208 @@
+"""``fuzzynav bench``: run a suite into a SQLite database, with a progress bar; resumable.
+
+The argument parser lives in :mod:`fuzzynav.cli`; this module holds the argument types and
+the command itself (:func:`bench`), so that the CLI module stays thin.
+
+Exit status: 0 when every task of the suite is stored and none is an ``'error'`` row;
+1 when some stored run of the suite is an ``'error'`` (a bug to look at; ``'timeout'``
+rows, runs slower than the suite's wall-time limit, do not count); 2 bad input (one
+line); 130 interrupted by Ctrl-C (everything finished is stored; rerunning resumes).
+"""
+
+from __future__ import annotations
+
+import argparse
+import os
+import sys
+import time
+from typing import Any
+
+__all__ = ["bench", "planners_arg", "seeds_arg", "workers_arg"]
+
+
+def seeds_arg(text: str) -> list[int]:
+    """``--seeds``: ``N`` (seeds 0..N-1), ``A..B`` (A to B inclusive) or ``3,5,8``.
+
+    Examples
+    --------
+    >>> seeds_arg("3"), seeds_arg("5..7"), seeds_arg("4,1")
+    ([0, 1, 2], [5, 6, 7], [4, 1])
+    """
+    bad = argparse.ArgumentTypeError(
+        f"expected a number of seeds N, a range A..B or a list like 3,5,8; got {text!r}"
+    )
+    try:
+        if ".." in text:
+            a, b = (int(x) for x in text.split(".."))
+            seeds = list(range(a, b + 1))
+        elif "," in text:
+            seeds = [int(x) for x in text.split(",") if x.strip()]
+        else:
+            n = int(text)
+            if n < 1:
+                raise argparse.ArgumentTypeError(f"needs at least 1 seed, got {n}")
+            seeds = list(range(n))
+    except ValueError:
+        raise bad from None
+    if not seeds or min(seeds) < 0:
+        raise bad
+    if len(set(seeds)) != len(seeds):
+        raise argparse.ArgumentTypeError(f"repeats a seed: {text!r}")
+    return seeds
+
+
+def planners_arg(text: str) -> list[str]:
+    """``--planners``: a comma-separated list of controller names, e.g. ``fuzzy,apf``."""
+    names = [x.strip() for x in text.split(",") if x.strip()]
+    if not names:
+        raise argparse.ArgumentTypeError(f"expected planner names like fuzzy,apf; got {text!r}")
+    if len(set(names)) != len(names):
+        raise argparse.ArgumentTypeError(f"repeats a planner: {text!r}")
+    return names
+
+
+def workers_arg(text: str) -> int:
+    """``--workers``: a whole number >= 1."""
+    try:
+        value = int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected a whole number, got {text!r}") from None
+    if value < 1:
+        raise argparse.ArgumentTypeError(f"must be at least 1, got {value}")
+    return value
+
+
+class _Bar:
+    """A rich progress bar on stderr (only on a terminal): done/total, rate, ETA."""
+
+    def __init__(self, label: str, enabled: bool) -> None:
+        self.label = label
+        self.enabled = enabled and sys.stderr.isatty()
+        self._progress: Any = None
+        self._task: Any = None
+
+    def __call__(self, done: int, total: int) -> None:
+        if not self.enabled or total == 0:
+            return
+        if self._progress is None:
+            from rich.console import Console
+            from rich.progress import (
+                BarColumn,
+                MofNCompleteColumn,
+                Progress,
+                ProgressColumn,
+                TextColumn,
+                TimeElapsedColumn,
+                TimeRemainingColumn,
+            )
+            from rich.text import Text
+
+            class Rate(ProgressColumn):
+                def render(self, task: Any) -> Text:
+                    speed = task.finished_speed or task.speed
+                    return Text(f"{speed * 60:.1f} runs/min" if speed else "- runs/min")
+
+            self._progress = Progress(
+                TextColumn("{task.description}"),
+                BarColumn(),
+                MofNCompleteColumn(),
+                Rate(),
+                TimeElapsedColumn(),
+                TextColumn("ETA"),
+                TimeRemainingColumn(),
+                console=Console(stderr=True),
+                transient=True,
+            )
+            self._progress.start()
+            self._task = self._progress.add_task(self.label, total=total)
+        self._progress.update(self._task, completed=done)
+
+    def close(self) -> None:
+        if self._progress is not None:
+            self._progress.stop()
+
+
+def _duration(seconds: float) -> str:
+    m, s = divmod(round(seconds), 60)
+    return f"{m} min {s} s" if m else f"{seconds:.1f} s"
+
+
+def _counts(statuses: dict[str, int]) -> str:
+    parts = [f"{statuses[s]} {s}" for s in ("ok", "timeout", "error") if statuses.get(s)]
+    return ", ".join(parts) or "none"
+
+
+def bench(args: argparse.Namespace) -> int:
+    """Run ``fuzzynav bench`` with parsed arguments; returns the exit status.
+
+    Expected attributes of ``args``: ``suite``, ``planners`` (list or None), ``seeds``
+    (list or None), ``workers`` (int or None), ``db``, ``scheduler`` (or None: then
+    ``$FUZZYNAV_SCHEDULER``), ``retry_errors``, ``quiet``.
+    """
+    from fuzzynav.bench.runner import SCHEDULER_ENV, BenchError, run_bench
+    from fuzzynav.bench.store import open_store
+    from fuzzynav.bench.suite import expand, load_suite
+    from fuzzynav.errors import InputError
+
+    suite = load_suite(args.suite)
+    tasks = expand(suite, planners=args.planners, seeds=args.seeds)
+    scheduler = args.scheduler or os.environ.get(SCHEDULER_ENV) or None
+    name = suite.spec.name
+    keys = [t.key for t in tasks]
+    with open_store(args.db) as store:
+        stored_hashes = store.config_hashes(keys)
+        chash = tasks[0].config_hash
+        other = {h for h in stored_hashes.values() if h != chash}
+        if other:
+            raise InputError(
+                args.db,
+                "config_hash",
+                f"holds {sum(h != chash for h in stored_hashes.values())} runs of suite "
+                f"'{name}' made with a different configuration than "
+                f"'{suite.spec.config}' is now; use another --db",
+            )
+        if args.retry_errors:
+            failed = [k for k, s in store.status_by_key(keys).items() if s != "ok"]
+            store.delete(failed)
+        bar = _Bar(f"bench {name}", enabled=not args.quiet)
+        t0 = time.perf_counter()
+        interrupted = False
+        try:
+            summary = run_bench(
+                tasks, store, workers=args.workers, scheduler=scheduler, progress=bar
+            )
+            interrupted = summary.interrupted
+        except KeyboardInterrupt:
+            interrupted = True
+            summary = None
+        except BenchError as exc:
+            bar.close()
+            print(
+                f"fuzzynav: error: {exc} ({store.count(keys)} of {len(tasks)} runs of suite "
+                f"'{name}' are stored in {args.db})",
+                file=sys.stderr,
+            )
+            return 1
+        finally:
+            bar.close()
+        stored = store.count(keys)
+        if interrupted:
+            print(
+                f"fuzzynav: interrupted: {stored} of {len(tasks)} runs of suite '{name}' are "
+                f"stored in {args.db}; rerun the same command to resume",
+                file=sys.stderr,
+            )
+            return 130
+        assert summary is not None
+        statuses = store.statuses(keys)
+        first_error = store.first_error(keys)
+    where = f" on {summary.backend}" if summary.backend else ""
+    print(
+        f"{name}: {summary.written} runs stored now ({_counts(summary.statuses)}), "
+        f"{summary.skipped} were already stored; {stored} of {len(tasks)} in {args.db} "
+        f"({_counts(statuses)}); {_duration(time.perf_counter() - t0)}{where}"
+    )
+    if first_error is not None:
+        print(f"first error: {first_error}")
+        return 1
+    return 0
