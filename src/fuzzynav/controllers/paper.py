@@ -3,16 +3,32 @@
 Everything here is a pure function of explicit arrays, vectorised over robots,
 except :class:`PaperNavigator`, which keeps each robot's memory of the previous
 tick (readings and sensed points) between calls.
+
+:class:`PaperNavigator` has two engines. ``"numpy"`` runs the readable functions
+below, the reference. ``"numba"`` (the default) runs the same arithmetic in compiled
+kernels -- :func:`_sense_kernel`, :func:`_decide_kernel`, the fuzzy engine's
+:func:`~fuzzynav.fuzzy.fast.infer_rows` for each controller, :func:`_finish_kernel`
+-- some 20 microseconds per tick instead of some 300. The two give bit-identical
+decisions: the kernels repeat numpy's operations in the same order, with numpy's
+semantics (see :mod:`fuzzynav.fuzzy.fast`). Two things stay in numpy between the
+kernels: ``arctan2``, since numpy's differs from the one compiled code calls by an ULP
+on a few percent of inputs on AVX-512 machines; and the calls of ``infer_rows``,
+since numba's disk cache of a kernel is invalidated only by changes to its own file
+(a kernel here calling one of ``fast.py`` could go stale).
 """
 
 from __future__ import annotations
 
+from typing import Literal
+
 import numpy as np
+from numba import njit
 from numpy.typing import NDArray
 
 from fuzzynav.config import Config
 from fuzzynav.controllers.base import Decision, Observation, register_controller
-from fuzzynav.fuzzy import FuzzySystem, evaluate
+from fuzzynav.fuzzy import FuzzySystem, compile_system, evaluate
+from fuzzynav.fuzzy.fast import JIT, infer_rows
 from fuzzynav.geometry import wrap_deg
 from fuzzynav.sensors import N_SENSORS, SENSOR_BEARINGS_DEG, SENSOR_BEARINGS_RAD
 from fuzzynav.trajectory import OA, OA_SPECIAL, TO
@@ -24,6 +40,15 @@ NONE, AHEAD, RIGHT, LEFT, ASTERN = range(5)
 
 #: Half-width of a sensor sector [deg] (SPEC §6: ±11.25° around the listed bearings).
 _SECTOR = 11.25
+#: Sector bounds of the special situations [deg]: ahead |phi| <= _AHEAD, right / left
+#: _SIDE_LO <= |phi| <= _SIDE_HI, astern |phi| >= _ASTERN (SPEC §6) ...
+_AHEAD = 22.5 + _SECTOR
+_SIDE_LO, _SIDE_HI = 67.5 - _SECTOR, 112.5 + _SECTOR
+_ASTERN = 157.5 - _SECTOR
+#: ... and with the remedy ``full_sectors``: 45 and 135 deg.
+_FULL_AHEAD, _FULL_ASTERN = 45.0, 135.0
+#: Remedy ``stop_distance`` watches the sensors with |bearing| <= this [deg].
+_FRONT = 67.5
 
 
 def danger_coefficients(
@@ -140,17 +165,17 @@ def classify_situation(phi: FloatArray, full: bool = False) -> NDArray[np.int8]:
     a = np.abs(phi)
     if full:
         out = np.full(phi.shape, ASTERN, dtype=np.int8)
-        out[phi < -45.0] = RIGHT
-        out[phi > 45.0] = LEFT
-        out[a <= 45.0] = AHEAD
-        out[a >= 135.0] = ASTERN
+        out[phi < -_FULL_AHEAD] = RIGHT
+        out[phi > _FULL_AHEAD] = LEFT
+        out[a <= _FULL_AHEAD] = AHEAD
+        out[a >= _FULL_ASTERN] = ASTERN
         return out
-    lo, hi = 67.5 - _SECTOR, 112.5 + _SECTOR
+    lo, hi = _SIDE_LO, _SIDE_HI
     out = np.full(phi.shape, NONE, dtype=np.int8)
-    out[a <= 22.5 + _SECTOR] = AHEAD
+    out[a <= _AHEAD] = AHEAD
     out[(phi <= -lo) & (phi >= -hi)] = RIGHT
     out[(phi >= lo) & (phi <= hi)] = LEFT
-    out[a >= 157.5 - _SECTOR] = ASTERN
+    out[a >= _ASTERN] = ASTERN
     return out
 
 
@@ -193,6 +218,22 @@ def target_inputs(
     return D, Psi
 
 
+class _Work:
+    """Scratch arrays of the compiled step for ``n`` robots (not part of any result)."""
+
+    def __init__(self, n: int) -> None:
+        self.idx = np.zeros(n, dtype=np.int64)  # risk sensor
+        self.speed = np.zeros(n)  # estimated speed of the risk body [units/s]
+        self.points = np.zeros((n, N_SENSORS, 2))  # sensed points [units, odometry]
+        self.num = np.zeros(2 * n)  # arctan2 arguments: -v_o (risk), then the target
+        self.den = np.zeros(2 * n)
+        self.angle = np.zeros(2 * n)  # [rad]
+        self.oa_in = np.zeros((n, 2))  # (R, Phi) of OA-FLC
+        self.to_in = np.zeros((n, 2))  # (D, Psi) of TO-FLC
+        self.oa_mask = np.zeros(n, dtype=np.bool_)  # robots commanded by OA-FLC / TO-FLC
+        self.to_mask = np.zeros(n, dtype=np.bool_)
+
+
 class PaperNavigator:
     """The navigation loop of Table 3 for all robots at once (SPEC §7).
 
@@ -201,12 +242,44 @@ class PaperNavigator:
     config : the run's configuration (thresholds, remedies)
     oa_flc, to_flc : the two fuzzy controllers (inputs (R, Phi) and (D, Psi);
         outputs (v_L, v_R) in [-1, 1])
+    engine : ``"numba"`` (default): the compiled kernels; ``"numpy"``: the reference
+        functions of this module. Both give bit-identical decisions.
     """
 
-    def __init__(self, config: Config, oa_flc: FuzzySystem, to_flc: FuzzySystem) -> None:
+    def __init__(
+        self,
+        config: Config,
+        oa_flc: FuzzySystem,
+        to_flc: FuzzySystem,
+        engine: Literal["numba", "numpy"] = "numba",
+    ) -> None:
+        if engine not in ("numba", "numpy"):
+            raise ValueError(f"unknown engine {engine!r}; expected 'numba' or 'numpy'")
         self.config = config
         self.oa_flc = oa_flc
         self.to_flc = to_flc
+        self.engine = engine
+        nav = config.navigator
+        rem = nav.remedies
+        oa, to = compile_system(oa_flc).fast, compile_system(to_flc).fast
+        self._oa_tables = (oa.real, oa.index)
+        self._to_tables = (to.real, to.index)
+        # scalars of the decide kernel, in the order it reads them
+        self._params = np.array(
+            [
+                config.dt,
+                nav.D_safe,
+                nav.T_safe,
+                nav.R_medium,
+                nav.static_speed,
+                rem.oa_hold,
+                rem.output_gain,
+                rem.stop_distance,
+                float(rem.full_sectors),
+            ]
+        )
+        self._codes = np.array([TO, OA, OA_SPECIAL], dtype=np.int64)
+        self._front = np.abs(SENSOR_BEARINGS_DEG) <= _FRONT
         self.reset(0)
 
     def reset(self, n_robots: int) -> None:
@@ -220,9 +293,103 @@ class PaperNavigator:
         self._hold_left = np.zeros(n_robots)
         self._hold_R = np.full(n_robots, np.inf)
         self._hold_Phi = np.zeros(n_robots)
+        self._n = n_robots
+        self._work = _Work(n_robots)
 
     def step(self, obs: Observation) -> Decision:
         """One tick of Table 3 for every robot (see :class:`Observation`)."""
+        if self.engine == "numpy":
+            return self._step_numpy(obs)
+        cfg = self.config
+        nav = cfg.navigator
+        n = self._n
+        s = np.asarray(obs.readings, dtype=np.float64)
+        odom = np.asarray(obs.odom, dtype=np.float64)
+        radius = np.asarray(obs.radius, dtype=np.float64)
+        target = np.asarray(obs.target, dtype=np.float64)
+        active = np.asarray(obs.active, dtype=np.bool_)
+        if (
+            s.shape != (n, N_SENSORS)
+            or odom.shape != (n, 3)
+            or target.shape != (n, 2)
+            or radius.shape != (n,)
+            or active.shape != (n,)
+        ):
+            raise ValueError(
+                f"observation shapes {s.shape}, {odom.shape}, {target.shape}, "
+                f"{radius.shape}, {active.shape} do not fit the {n} robots of reset()"
+            )
+        slot = self._tick % self._lag
+        w = self._work
+        R, D = np.empty(n), np.empty(n)
+        _sense_kernel(
+            s,
+            odom,
+            radius,
+            target,
+            self._past_readings[slot],
+            self._past_points[slot],
+            self._lag * cfg.dt,
+            cfg.sensors.range,
+            nav.closing_speed_eps,
+            nav.remedies.closing_speed_cap,
+            SENSOR_BEARINGS_RAD,
+            R,
+            D,
+            w.idx,
+            w.speed,
+            w.points,
+            w.num,
+            w.den,
+        )
+        np.arctan2(w.num, w.den, out=w.angle)  # numpy's, as the reference (risk, target)
+        branch = np.empty(n, dtype=np.int8)
+        special = np.empty(n, dtype=np.int8)
+        Phi, phi, Psi = np.empty(n), np.empty(n), np.empty(n)
+        _decide_kernel(
+            s,
+            odom,
+            active,
+            R,
+            D,
+            w.idx,
+            w.speed,
+            w.angle,
+            self._hold_left,
+            self._hold_R,
+            self._hold_Phi,
+            self._params,
+            self._codes,
+            SENSOR_BEARINGS_DEG,
+            w.oa_in,
+            w.to_in,
+            w.oa_mask,
+            w.to_mask,
+            branch,
+            Phi,
+            phi,
+            Psi,
+            special,
+        )
+        # each robot's command from the controller in charge (0 where inactive)
+        command = np.zeros((n, 2))
+        if (
+            infer_rows(w.oa_in, *self._oa_tables, w.oa_mask, command) >= 0
+            or infer_rows(w.to_in, *self._to_tables, w.to_mask, command) >= 0
+        ):  # a NaN (or infinite periodic) fuzzy input: raise the reference's error
+            evaluate(self.oa_flc, w.oa_in, engine="numpy")
+            evaluate(self.to_flc, w.to_in, engine="numpy")
+            raise AssertionError("unreachable: the numpy engine accepted the inputs")
+        _finish_kernel(command, s, active, self._params, self._front)
+        self._past_readings[slot] = s
+        self._past_points[slot] = w.points
+        self._tick += 1
+        return Decision(
+            command=command, branch=branch, R=R, Phi=Phi, phi=phi, Psi=Psi, D=D, special=special
+        )
+
+    def _step_numpy(self, obs: Observation) -> Decision:
+        """:meth:`step` with the numpy reference functions of this module."""
         cfg = self.config
         nav = cfg.navigator
         rem = nav.remedies
@@ -273,15 +440,15 @@ class PaperNavigator:
             oa_mask = danger
 
         D, Psi = target_inputs(obs.odom, obs.target, obs.radius)
-        oa_out = evaluate(self.oa_flc, np.stack([R_used, Phi_used], axis=1))
-        to_out = evaluate(self.to_flc, np.stack([D, Psi], axis=1))
+        oa_out = evaluate(self.oa_flc, np.stack([R_used, Phi_used], axis=1), engine="numpy")
+        to_out = evaluate(self.to_flc, np.stack([D, Psi], axis=1), engine="numpy")
         command = np.where(oa_mask[:, None], oa_out, to_out)
         if rem.output_gain != 1.0:
             command = np.clip(rem.output_gain * command, -1.0, 1.0)
 
         if rem.stop_distance > 0:
             # remedy: never drive forward into a body closer than stop_distance ahead
-            front = np.abs(SENSOR_BEARINGS_DEG) <= 67.5
+            front = np.abs(SENSOR_BEARINGS_DEG) <= _FRONT
             near = s[:, front].min(axis=1) < rem.stop_distance
             forward = command.mean(axis=1)
             cut = near & (forward > 0)
@@ -301,6 +468,296 @@ class PaperNavigator:
             D=D,
             special=situation,
         )
+
+
+# -- the compiled step -----------------------------------------------------------------------
+#
+# The two kernels below are PaperNavigator.step (engine "numba"): the functions above, for
+# one robot at a time, with the same floating-point operations in the same order.
+# np.degrees(x) is x * (180 / pi); np.minimum / np.maximum / np.clip: fuzzy.fast.
+
+_RAD2DEG = 180.0 / np.pi
+
+
+@njit(**JIT)
+def _wrap_deg(x: float) -> float:  # pragma: no cover - compiled
+    """:func:`fuzzynav.geometry.wrap_deg` of one angle [deg]."""
+    w = np.fmod(x + 180.0, 360.0)  # np.mod: fmod moved to the sign of the divisor (the
+    if w < 0.0:  # sign of a zero remainder, which np.mod sets to +, is lost in - 180)
+        w += 360.0
+    w -= 180.0
+    if w >= 180.0:
+        w -= 360.0
+    if x >= -180.0 and x < 180.0:
+        w = x
+    return w
+
+
+@njit(**JIT)
+def _sense_kernel(
+    s: FloatArray,
+    odom: FloatArray,
+    radius: FloatArray,
+    target: FloatArray,
+    d_prev: FloatArray,
+    p_prev: FloatArray,
+    lag_dt: float,
+    sensor_range: float,
+    eps: float,
+    closing_cap: float,
+    bearings_rad: FloatArray,
+    R: FloatArray,
+    D: FloatArray,
+    idx: NDArray[np.int64],
+    speed: FloatArray,
+    points: FloatArray,
+    num: FloatArray,
+    den: FloatArray,
+) -> None:  # pragma: no cover - compiled
+    """First half of a tick: danger input, sensed points, the two arctan2 arguments.
+
+    :func:`danger_coefficients`, :func:`danger_input`, :func:`sensed_points`, the
+    speed of :func:`risk_direction` and D of :func:`target_inputs`, for every robot.
+
+    Parameters
+    ----------
+    s : (N, 16) readings [units]; odom : (N, 3) [units, rad]; radius : (N,) [units];
+    target : (N, 2) [units]
+    d_prev, p_prev : (N, 16), (N, 16, 2) readings and sensed points ``lag_dt`` ago
+    lag_dt : [s]; sensor_range, eps, closing_cap : as for :func:`danger_coefficients`
+    bearings_rad : (16,) sensor bearings [rad]
+
+    Outputs (written): R (N,) [s]; D (N,) [robot radii]; idx (N,) risk sensor; speed
+    (N,) estimated speed of the risk body [units/s]; points (N, 16, 2) [units, odometry
+    frame]; num, den (2N,): ``arctan2(num, den)`` is the direction of ``-v_o`` (rows
+    0..N-1) and the bearing of the target (rows N..2N-1) [rad, odometry frame].
+    """
+    n, m = s.shape
+    for r in range(n):
+        best = np.inf
+        best_i = 0
+        for i in range(m):
+            before = d_prev[r, i]
+            now = s[r, i]
+            closing = (before - now) / lag_dt  # eq. 4
+            if closing_cap > 0 and not (closing != closing or closing < closing_cap):
+                closing = closing_cap  # np.minimum, NaN kept
+            if before < sensor_range and now < sensor_range and closing > eps:
+                r_i = now / closing  # eq. 5
+            else:
+                r_i = np.inf
+            if i == 0 or r_i < best:  # argmin: the first minimum
+                best = r_i
+                best_i = i
+        R[r] = best
+        idx[r] = best_i
+
+        theta = odom[r, 2]
+        for i in range(m):
+            ang = theta + bearings_rad[i]
+            reach = radius[r] + s[r, i]
+            points[r, i, 0] = odom[r, 0] + reach * np.cos(ang)
+            points[r, i, 1] = odom[r, 1] + reach * np.sin(ang)
+        vx = (points[r, best_i, 0] - p_prev[r, best_i, 0]) / lag_dt
+        vy = (points[r, best_i, 1] - p_prev[r, best_i, 1]) / lag_dt
+        speed[r] = np.hypot(vx, vy)
+        num[r] = -vy
+        den[r] = -vx
+
+        dx = target[r, 0] - odom[r, 0]
+        dy = target[r, 1] - odom[r, 1]
+        D[r] = np.hypot(dx, dy) / radius[r]
+        num[n + r] = dy
+        den[n + r] = dx
+
+
+@njit(**JIT)
+def _classify(phi: float, full: bool) -> int:  # pragma: no cover - compiled
+    """:func:`classify_situation` of one angle [deg]."""
+    a = abs(phi)
+    if full:
+        out = ASTERN
+        if phi < -_FULL_AHEAD:
+            out = RIGHT
+        if phi > _FULL_AHEAD:
+            out = LEFT
+        if a <= _FULL_AHEAD:
+            out = AHEAD
+        if a >= _FULL_ASTERN:
+            out = ASTERN
+        return out
+    out = NONE
+    if a <= _AHEAD:
+        out = AHEAD
+    if phi <= -_SIDE_LO and phi >= -_SIDE_HI:
+        out = RIGHT
+    if phi >= _SIDE_LO and phi <= _SIDE_HI:
+        out = LEFT
+    if a >= _ASTERN:
+        out = ASTERN
+    return out
+
+
+@njit(**JIT)
+def _special_phi(situation: int, s: FloatArray) -> float:  # pragma: no cover - compiled
+    """:func:`special_phi` for one robot's readings ``s (16,)`` [deg]."""
+    if situation == AHEAD:
+        d1 = (s[1] + s[3]) / 2 - (s[2] + s[4]) / 2  # eq. 9
+        return -45.0 if d1 > 0 else 45.0
+    if situation == RIGHT:
+        d2 = (s[4] + s[6]) / 2 - (s[10] + s[12]) / 2  # eq. 10
+        return -135.0 if d2 > 0 else 0.0
+    if situation == LEFT:
+        d3 = (s[3] + s[5]) / 2 - (s[9] + s[11]) / 2  # mirror of eq. 10
+        return 135.0 if d3 > 0 else 0.0
+    if situation == ASTERN:
+        d4 = (s[11] + s[13]) / 2 - (s[12] + s[14]) / 2  # astern (project's choice)
+        return -180.0 if d4 > 0 else -135.0
+    return np.nan
+
+
+@njit(**JIT)
+def _decide_kernel(
+    s: FloatArray,
+    odom: FloatArray,
+    active: NDArray[np.bool_],
+    R: FloatArray,
+    D: FloatArray,
+    idx: NDArray[np.int64],
+    speed: FloatArray,
+    angle: FloatArray,
+    hold_left: FloatArray,
+    hold_R: FloatArray,
+    hold_Phi: FloatArray,
+    params: FloatArray,
+    codes: NDArray[np.int64],
+    bearings_deg: FloatArray,
+    oa_in: FloatArray,
+    to_in: FloatArray,
+    oa_mask: NDArray[np.bool_],
+    to_mask: NDArray[np.bool_],
+    branch: NDArray[np.int8],
+    Phi_out: FloatArray,
+    phi_out: FloatArray,
+    Psi_out: FloatArray,
+    special: NDArray[np.int8],
+) -> None:  # pragma: no cover - compiled
+    """Second half of a tick, up to the fuzzy controllers: phi, Table 3's branch, the
+    special situations and remedy ``oa_hold``, for every robot.
+
+    Parameters
+    ----------
+    s, odom : as for :func:`_sense_kernel`; active : (N,) robots whose command counts
+    R, D, idx, speed : outputs of :func:`_sense_kernel`
+    angle : (2N,) ``numpy.arctan2(num, den)`` of its outputs [rad]
+    hold_left, hold_R, hold_Phi : (N,) the navigator's state of remedy ``oa_hold``;
+        updated in place when the remedy is on
+    params : (dt, D_safe, T_safe, R_medium, static_speed, oa_hold, output_gain,
+        stop_distance, full_sectors)
+    codes : (TO, OA, OA_SPECIAL) branch codes
+    bearings_deg : (16,) sensor bearings [deg]
+
+    Outputs (written): oa_in, to_in (N, 2) the inputs of OA-FLC and TO-FLC; oa_mask,
+    to_mask (N,) the active robots each one commands; branch (N,) int8; Phi (N,) [deg];
+    phi (N,) [deg], NaN where no danger or R >= R_medium; Psi (N,) [deg]; special (N,)
+    int8.
+    """
+    dt, D_safe, T_safe, R_medium = params[0], params[1], params[2], params[3]
+    static_speed, oa_hold, full = params[4], params[5], params[8] != 0.0
+    n, m = s.shape
+    for r in range(n):
+        heading = odom[r, 2]
+        Phi = bearings_deg[idx[r]]
+        # risk_direction
+        sp = speed[r]
+        moving = sp == sp and sp != np.inf and sp >= static_speed
+        phi = _wrap_deg((angle[r] - heading) * _RAD2DEG) if moving else Phi
+        # Table 3 lines 7-11
+        smin = s[r, 0]
+        for i in range(1, m):
+            v = s[r, i]
+            if v < smin or v != v:
+                smin = v
+                if v != v:
+                    break
+        danger = smin < D_safe and R[r] < T_safe
+        near = danger and R[r] < R_medium
+        situation = _classify(phi, full) if near else NONE
+        Phi_used = _special_phi(situation, s[r]) if situation != NONE else Phi
+        R_used = R[r]
+        oa = danger
+        if oa_hold > 0:  # remedy: keep avoiding with the last danger input
+            if danger:
+                hold_left[r] = oa_hold
+                hold_R[r] = R[r]
+                hold_Phi[r] = Phi_used
+            else:
+                hold_left[r] = hold_left[r] - dt
+            if not danger and hold_left[r] > 1e-9:
+                R_used = hold_R[r]
+                Phi_used = hold_Phi[r]
+                oa = True
+        Psi = _wrap_deg((heading - angle[n + r]) * _RAD2DEG)  # target_inputs
+        oa_in[r, 0] = R_used
+        oa_in[r, 1] = Phi_used
+        to_in[r, 0] = D[r]
+        to_in[r, 1] = Psi
+        oa_mask[r] = oa and active[r]
+        to_mask[r] = not oa and active[r]
+        if oa:
+            branch[r] = codes[2] if situation != NONE else codes[1]
+        else:
+            branch[r] = codes[0]
+        Phi_out[r] = Phi_used
+        phi_out[r] = phi if near else np.nan
+        Psi_out[r] = Psi
+        special[r] = situation
+
+
+@njit(**JIT)
+def _finish_kernel(
+    command: FloatArray,
+    s: FloatArray,
+    active: NDArray[np.bool_],
+    params: FloatArray,
+    front: NDArray[np.bool_],
+) -> None:  # pragma: no cover - compiled
+    """The remedies ``output_gain`` and ``stop_distance`` on the fuzzy commands.
+
+    Parameters
+    ----------
+    command : (N, 2) the commands of the controllers in charge, 0 for inactive robots;
+        updated in place
+    s, active, params : as for :func:`_decide_kernel`
+    front : (16,) the sensors the remedy ``stop_distance`` watches
+    """
+    gain, stop_distance = params[6], params[7]
+    n, m = s.shape
+    for r in range(n):
+        if not active[r]:
+            continue  # command stays 0
+        c0 = command[r, 0]
+        c1 = command[r, 1]
+        if gain != 1.0:  # np.clip with scalar bounds
+            c0 = gain * c0
+            c0 = -1.0 if c0 < -1.0 else (1.0 if c0 > 1.0 else c0)
+            c1 = gain * c1
+            c1 = -1.0 if c1 < -1.0 else (1.0 if c1 > 1.0 else c1)
+        if stop_distance > 0:  # remedy: no forward drive into a body ahead
+            fmin = np.inf
+            first = True
+            for i in range(m):
+                if front[i]:
+                    v = s[r, i]
+                    if first or v < fmin or v != v:
+                        fmin = v
+                        first = False
+            forward = (c0 + c1) / 2.0
+            if fmin < stop_distance and forward > 0:
+                c0 = c0 - forward
+                c1 = c1 - forward
+        command[r, 0] = c0
+        command[r, 1] = c1
 
 
 @register_controller("fuzzy")

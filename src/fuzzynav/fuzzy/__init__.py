@@ -4,6 +4,8 @@
   (frozen, validated, ``to_dict`` / ``from_dict``);
 - :mod:`~fuzzynav.fuzzy.inference` -- :func:`evaluate` (min / min / max / exact centroid),
   :func:`firing_strengths`, :func:`memberships`, :func:`centroid`;
+- :mod:`~fuzzynav.fuzzy.fast` -- the compiled (numba) engine behind :func:`evaluate`,
+  bit-identical to the numpy reference (``evaluate(..., engine="numpy")``);
 - :mod:`~fuzzynav.fuzzy.yaml_io` -- :func:`load_system` (``"oa_flc"``, ``"to_flc"`` or a
   path), :func:`save_system`, :func:`dump_system`.
 

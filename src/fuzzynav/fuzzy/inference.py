@@ -8,10 +8,14 @@ the aggregate -- a piecewise-linear function -- is defuzzified by its centroid o
 output universe, computed exactly.
 
 Every function here is a pure function of a :class:`~fuzzynav.fuzzy.system.FuzzySystem`
-(or :class:`~fuzzynav.fuzzy.system.Variable`) and a batch of inputs; the evaluation path
-uses numpy broadcasting only, with no Python loop over rows, rules or terms. What depends
-only on the definition (index arrays, edge lines, fixed breakpoints) is computed once per
-definition object by :func:`compile_system` and memoised (weakly) on that object.
+(or :class:`~fuzzynav.fuzzy.system.Variable`) and a batch of inputs, with no Python loop
+over rows, rules or terms. :func:`evaluate` has two engines that give the same bits:
+``"numpy"``, the reference written here with numpy broadcasting, and ``"numba"`` (the
+default), the same operations compiled row by row in :mod:`fuzzynav.fuzzy.fast` -- some
+tens of times faster, since a numpy call costs microseconds whatever its size. What
+depends only on the definition (index arrays, edge lines, fixed breakpoints, the packed
+tables of the compiled engine) is computed once per definition object by
+:func:`compile_system` and memoised (weakly) on that object.
 
 Exact centroid
 --------------
@@ -34,11 +38,12 @@ from __future__ import annotations
 
 import weakref
 from collections.abc import Sequence
-from typing import Any
+from typing import Any, Literal
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
+from fuzzynav.fuzzy.fast import FastSystem
 from fuzzynav.fuzzy.system import FuzzySystem, Term, Variable
 
 __all__ = [
@@ -52,6 +57,10 @@ __all__ = [
 ]
 
 FloatArray = NDArray[np.float64]
+
+#: The two evaluation engines: compiled kernels (default) and the numpy reference.
+Engine = Literal["numba", "numpy"]
+ENGINES: tuple[str, ...] = ("numba", "numpy")
 
 
 # -- fuzzification ---------------------------------------------------------------------------
@@ -129,20 +138,26 @@ class _TermBank:
         """Validate a batch ``(N, n_variables)``; clamp / wrap it; return it as ``(n_var, N)``."""
         arr = np.asarray(x, dtype=np.float64)
         if arr.ndim != 2 or arr.shape[1] != self.n_variables:
-            names = ", ".join(self.names)
-            raise ValueError(
-                f"expected inputs of shape (N, {self.n_variables}) with columns ({names}), "
-                f"got shape {arr.shape}"
-            )
+            self.check_shape(arr)
         if not np.isfinite(arr).all():
-            self._check_non_finite(arr)
+            self.check_non_finite(arr)
         out = np.clip(arr.T, self.lo[:, None], self.hi[:, None])
         if self.has_periodic:
             p = self.periodic_cols
             out[p] = self.p_lo + np.mod(out[p] - self.p_lo, self.p_period)
         return out
 
-    def _check_non_finite(self, arr: FloatArray) -> None:
+    def check_shape(self, arr: FloatArray) -> None:
+        """Raise the ``ValueError`` for a batch whose shape is not ``(N, n_variables)``."""
+        if arr.ndim != 2 or arr.shape[1] != self.n_variables:
+            names = ", ".join(self.names)
+            raise ValueError(
+                f"expected inputs of shape (N, {self.n_variables}) with columns ({names}), "
+                f"got shape {arr.shape}"
+            )
+
+    def check_non_finite(self, arr: FloatArray) -> None:
+        """Raise the ``ValueError`` for a NaN input, or an infinite periodic one, if any."""
         bad = np.isnan(arr)
         if bad.any():
             j = int(np.nonzero(bad.any(axis=0))[0][0])
@@ -310,7 +325,11 @@ class _Defuzzifier:
         m = np.minimum(y * self.rs + self.ri, y * self.fs + self.fi)  # (n_near, C, n_out, N)
         np.minimum(m, levels[self.term_level], out=m)
         f = m.max(axis=0) if self.n_near > 1 else m[0]
-        order = np.argsort(y, axis=0)
+        # stable: equal candidates keep their slot order. Their aggregate values can differ
+        # in the last bits (an edge line evaluated at its own foot), so an unstable sort
+        # would make the result depend on numpy's sort implementation (its SIMD sorts
+        # order ties differently per CPU); the compiled engine sorts the same way.
+        order = np.argsort(y, axis=0, kind="stable")
         y = np.take_along_axis(y, order, axis=0)  # sorted along the candidates
         f = np.take_along_axis(f, order, axis=0)
         np.maximum(f, 0.0, out=f)  # the aggregate at the sorted candidates
@@ -335,7 +354,9 @@ class _Defuzzifier:
 class CompiledSystem:
     """Precomputed evaluation form of one :class:`FuzzySystem` (see :func:`compile_system`).
 
-    Calling it is :func:`evaluate`. Internal arrays keep the batch axis last.
+    Calling it is :func:`evaluate`. Internal arrays keep the batch axis last. The numpy
+    methods below are the reference implementation; :attr:`fast` evaluates the same
+    arithmetic in compiled kernels (:mod:`fuzzynav.fuzzy.fast`), bit for bit.
 
     It keeps no reference to the :class:`FuzzySystem` itself (so the memo of
     :func:`compile_system` cannot keep a system alive), only to its variables.
@@ -347,6 +368,8 @@ class CompiledSystem:
     rule_terms : (n_inputs, n_rules + 1) intp
         Term-bank row of each rule's term per input; the last rule is a phantom (never
         fires).
+    fast : FastSystem
+        The same system packed for the compiled engine.
     """
 
     def __init__(self, system: FuzzySystem) -> None:
@@ -379,6 +402,7 @@ class CompiledSystem:
         self.starts = np.array(starts, dtype=np.intp)
         self.n_outputs = len(system.outputs)
         self.k_max = k_max
+        self.fast = FastSystem(self)
 
     def memberships(self, x: ArrayLike) -> FloatArray:
         """Term memberships ``(n_terms + 1, N)`` of inputs ``(N, n_inputs)``."""
@@ -396,8 +420,12 @@ class CompiledSystem:
         """Clip levels ``(n_outputs * k_max, N)``: max strength of the rules per output term."""
         return np.maximum.reduceat(w[self.segments], self.starts, axis=0)
 
-    def __call__(self, x: ArrayLike) -> FloatArray:
-        """Crisp outputs ``(N, n_outputs)`` for inputs ``(N, n_inputs)``."""
+    def __call__(self, x: ArrayLike, engine: Engine = "numba") -> FloatArray:
+        """Crisp outputs ``(N, n_outputs)`` for inputs ``(N, n_inputs)`` (see :func:`evaluate`)."""
+        if engine == "numba":
+            return self.fast(x)
+        if engine != "numpy":
+            raise ValueError(f"unknown engine {engine!r}; expected one of {ENGINES}")
         levels = self.activations(self.firing(self.memberships(x)))
         return self.defuzz.centroid(levels).T
 
@@ -445,11 +473,14 @@ def compile_system(system: FuzzySystem | CompiledSystem) -> CompiledSystem:
 # -- public functions ------------------------------------------------------------------------
 
 
-def evaluate(system: FuzzySystem | CompiledSystem, x: ArrayLike) -> FloatArray:
+def evaluate(
+    system: FuzzySystem | CompiledSystem, x: ArrayLike, engine: Engine = "numba"
+) -> FloatArray:
     """Crisp outputs of a Mamdani fuzzy system for a batch of inputs.
 
     AND = min, implication = min, aggregation = max, defuzzification = exact centroid
     over each output's universe. Rows are independent; no Python loop runs over them.
+    Both engines give bit-identical results.
 
     Parameters
     ----------
@@ -461,6 +492,10 @@ def evaluate(system: FuzzySystem | CompiledSystem, x: ArrayLike) -> FloatArray:
         left])``, TO-FLC ``(D [robot radii], Psi [deg])``). Values outside a universe are
         clamped to it (``+inf`` to the top, ``-inf`` to the bottom); periodic inputs are
         wrapped into ``[lo, hi)`` instead and must be finite.
+    engine
+        ``"numba"`` (default): compiled kernels, row by row (about a microsecond per
+        call plus a fraction of a microsecond per row); ``"numpy"``: the reference
+        implementation with numpy broadcasting (slower, tens of microseconds per call).
 
     Returns
     -------
@@ -471,7 +506,8 @@ def evaluate(system: FuzzySystem | CompiledSystem, x: ArrayLike) -> FloatArray:
     Raises
     ------
     ValueError
-        If ``x`` has the wrong shape, contains NaN, or an infinite periodic input.
+        If ``x`` has the wrong shape, contains NaN, or an infinite periodic input, or
+        ``engine`` is unknown.
 
     Examples
     --------
@@ -479,8 +515,11 @@ def evaluate(system: FuzzySystem | CompiledSystem, x: ArrayLike) -> FloatArray:
     >>> oa = load_system("oa_flc")
     >>> evaluate(oa, [[0.0, 0.0]]).round(4).tolist()  # danger right ahead, imminent
     [[-0.8333, -0.5]]
+    >>> x = [[0.3, -30.0], [2.5, 170.0]]
+    >>> (evaluate(oa, x) == evaluate(oa, x, engine="numpy")).all()
+    np.True_
     """
-    return compile_system(system)(x)
+    return compile_system(system)(x, engine)
 
 
 def firing_strengths(system: FuzzySystem | CompiledSystem, x: ArrayLike) -> FloatArray:

@@ -1,0 +1,450 @@
+"""The compiled engines give the same bits as the numpy reference.
+
+``fuzzynav.fuzzy.fast`` (the fuzzy inference) and the compiled step of
+``PaperNavigator`` must reproduce the numpy implementations bit for bit -- the run logs
+are checked against stored SHA-256 digests -- so every comparison here is on the bytes
+(``tobytes``), which also tells ``0.0`` from ``-0.0``. The numpy code is the oracle;
+the inputs are dense grids through every vertex and universe edge, hypothesis-drawn
+values (out of the universe, infinite, huge, signed zeros, periodic wraps), random valid
+systems, and whole runs of the paper's scenarios driven through both navigators.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
+from hypothesis.extra.numpy import arrays
+from test_fuzzy_strategies import GRID, systems, variables
+
+from fuzzynav.config import Config
+from fuzzynav.controllers import paper
+from fuzzynav.controllers.base import Decision, Observation
+from fuzzynav.controllers.paper import PaperNavigator
+from fuzzynav.fuzzy import FuzzySystem, Term, Variable, compile_system, evaluate, fast, load_system
+from fuzzynav.geometry import wrap_deg
+from fuzzynav.io import load_config, load_scenario
+from fuzzynav.sensors import N_SENSORS
+from fuzzynav.simulate import run
+
+OA = load_system("oa_flc")
+TO = load_system("to_flc")
+PAPER = {"oa_flc": OA, "to_flc": TO}
+
+
+def bits(a: np.ndarray) -> tuple[str, tuple[int, ...], bytes]:
+    """Everything that makes two arrays bit-identical: dtype, shape, bytes."""
+    a = np.ascontiguousarray(a)
+    return (a.dtype.str, a.shape, a.tobytes())
+
+
+def assert_same_bits(x: np.ndarray, system: FuzzySystem) -> None:
+    ref = evaluate(system, x, engine="numpy")
+    out = evaluate(system, x)
+    if bits(out) != bits(ref):
+        bad = np.nonzero((out.view(np.int64) != ref.view(np.int64)).any(axis=1))[0]
+        raise AssertionError(
+            f"{len(bad)} rows differ, e.g. x={x[bad[:3]].tolist()} numba={out[bad[:3]].tolist()} "
+            f"numpy={ref[bad[:3]].tolist()}"
+        )
+
+
+# -- numpy's scalar semantics ----------------------------------------------------------------
+
+specials = st.sampled_from([0.0, -0.0, 1.0, -1.0, np.inf, -np.inf, 5e-324, -5e-324, 360.0])
+reals = st.one_of(specials, st.floats(allow_nan=False))
+
+
+@given(reals, reals)
+def test_min_max_follow_numpy_including_signed_zeros(a: float, b: float) -> None:
+    assert bits(np.float64(fast.np_minimum(a, b))) == bits(np.minimum(a, b))
+    assert bits(np.float64(fast.np_maximum(a, b))) == bits(np.maximum(a, b))
+
+
+@given(st.one_of(reals, st.just(np.nan)), st.one_of(specials, st.floats(-1e6, 1e6)))
+def test_remainder_follows_numpy(a: float, b: float) -> None:
+    if b == 0:
+        return
+    with np.errstate(invalid="ignore"):  # inf % b is NaN
+        expected = np.mod(np.float64(a), b)
+    assert bits(np.float64(fast.np_remainder(a, b))) == bits(expected)
+
+
+#: Just below -180 (and -540), ``mod(x + 180, 360)`` rounds up to 360: the second branch.
+seams = [np.nextafter(-180.0, -np.inf), -180.0 - 1e-14, -540.0 - 1e-13, 180.0, -180.0, 540.0]
+
+
+@given(
+    st.one_of(
+        reals,
+        st.just(np.nan),
+        st.sampled_from(seams),
+        st.floats(-1e-300, 1e-300),
+        st.floats(-540, 540),
+    )
+)
+def test_wrap_deg_kernel_is_geometry_wrap_deg(x: float) -> None:
+    with np.errstate(invalid="ignore"):  # wrap_deg(inf) is NaN
+        expected = wrap_deg(np.array([x]))[0]
+    assert bits(np.float64(paper._wrap_deg(x))) == bits(expected)
+
+
+@given(st.floats(-180, 180), st.booleans())
+def test_classify_kernel_is_classify_situation(phi: float, full: bool) -> None:
+    assert paper._classify(phi, full) == paper.classify_situation(np.array([phi]), full)[0]
+
+
+def test_classify_kernel_at_every_sector_bound() -> None:
+    bounds = np.array([180.0, 157.5, 146.25, 135.0, 123.75, 112.5, 67.5, 56.25, 45.0, 33.75, 0])
+    bounds = np.concatenate([bounds, -bounds])
+    phis = np.concatenate([bounds, np.nextafter(bounds, np.inf), np.nextafter(bounds, -np.inf)])
+    for full in (False, True):
+        ours = [paper._classify(phi, full) for phi in phis]
+        assert ours == paper.classify_situation(phis, full).tolist()
+
+
+@given(
+    st.sampled_from([paper.AHEAD, paper.RIGHT, paper.LEFT, paper.ASTERN]),
+    arrays(np.float64, N_SENSORS, elements=st.floats(0, 30)),
+)
+def test_special_phi_kernel_is_special_phi(situation: int, s: np.ndarray) -> None:
+    ref = paper.special_phi(np.array([situation], dtype=np.int8), s[None, :])[0]
+    assert bits(np.float64(paper._special_phi(situation, s))) == bits(ref)
+
+
+# -- the paper's controllers -----------------------------------------------------------------
+
+
+def edges_and_vertices(var: Variable, extra: float) -> np.ndarray:
+    """Every vertex and bound of a variable, their nearest neighbours, and beyond."""
+    lo, hi = var.universe
+    pts = {lo, hi, lo - extra, hi + extra, -0.0, 0.0}
+    for t in var.terms:
+        pts.update(t.vertices)
+    pts = np.array(sorted(pts))
+    return np.concatenate([pts, np.nextafter(pts, -np.inf), np.nextafter(pts, np.inf)])
+
+
+@pytest.mark.parametrize("name", ["oa_flc", "to_flc"])
+def test_paper_controllers_on_a_dense_grid(name: str) -> None:
+    system = PAPER[name]
+    v0, v1 = system.inputs
+    # 1/8 of a vertex spacing across and beyond each universe, plus every vertex +- 1 ULP
+    g0 = np.concatenate(
+        [np.arange(v0.universe[0] - 1, v0.universe[1] + 1, v0.period / 96), [np.inf, -np.inf]]
+    )
+    g0 = np.concatenate([g0, edges_and_vertices(v0, 1.0)])
+    g1 = np.arange(-540.0, 540.0, 2.8125)  # 1/16 of 45 deg, across three periods
+    g1 = np.concatenate([g1, edges_and_vertices(v1, 360.0), [1e300, -1e300, 7e15 + 0.5]])
+    x = np.stack(np.meshgrid(g0, g1, indexing="ij"), axis=-1).reshape(-1, 2)
+    assert len(x) > 50_000
+    assert_same_bits(x, system)
+
+
+def paper_rows(name: str) -> st.SearchStrategy[list[tuple[float, float]]]:
+    first = st.one_of(st.floats(allow_nan=False), st.floats(-1, 40), specials)
+    angle = st.one_of(
+        st.floats(allow_nan=False, allow_infinity=False),
+        st.floats(-200, 200),
+        st.integers(-16, 16).map(lambda k: 22.5 * k),
+        specials.filter(np.isfinite),
+    )
+    return st.lists(st.tuples(first, angle), min_size=1, max_size=40)
+
+
+@settings(max_examples=300)
+@given(st.sampled_from(["oa_flc", "to_flc"]), st.data())
+def test_paper_controllers_on_random_inputs(name: str, data: st.DataObject) -> None:
+    assert_same_bits(np.array(data.draw(paper_rows(name))), PAPER[name])
+
+
+@pytest.mark.parametrize("name", ["oa_flc", "to_flc"])
+def test_single_rows_equal_the_batch(name: str) -> None:
+    """One decision per call (the navigator's case) gives the batch's bits."""
+    rng = np.random.default_rng(7)
+    x = np.stack([rng.uniform(-1, 40, 200), rng.uniform(-400, 400, 200)], axis=1)
+    batch = evaluate(PAPER[name], x)
+    rows = np.vstack([evaluate(PAPER[name], x[i : i + 1]) for i in range(len(x))])
+    assert bits(rows) == bits(batch)
+
+
+def test_any_layout_and_dtype_of_the_inputs() -> None:
+    rng = np.random.default_rng(3)
+    x = np.stack([rng.uniform(-1, 7, 300), rng.uniform(-200, 200, 300)], axis=1)
+    ref = evaluate(OA, x, engine="numpy")
+    assert bits(evaluate(OA, np.asfortranarray(x))) == bits(ref)
+    wide = np.zeros((300, 4))
+    wide[:, ::2] = x
+    assert bits(evaluate(OA, wide[:, ::2])) == bits(ref)  # strided columns
+    assert bits(evaluate(OA, x[::-1])) == bits(ref[::-1])
+    assert bits(evaluate(OA, x.tolist())) == bits(ref)
+    ints = np.array([[0, 0], [3, -90], [9, 720]])
+    assert bits(evaluate(OA, ints)) == bits(evaluate(OA, ints, engine="numpy"))
+    assert bits(evaluate(OA, x.astype(np.float32))) == bits(
+        evaluate(OA, x.astype(np.float32), engine="numpy")
+    )
+
+
+# -- random systems --------------------------------------------------------------------------
+
+
+@st.composite
+def periodic_variables(draw: st.DrawFn, name: str = "angle") -> Variable:
+    """A random periodic variable: terms without vertical edges, some across the seam."""
+    lo = draw(st.sampled_from([-180.0, 0.0, -np.pi, -2.5]))
+    step = draw(st.sampled_from([9.0, 0.1, np.pi / 20, 0.3]))
+    period = GRID * step
+    terms = []
+    for k in range(draw(st.integers(1, 5))):
+        b, c = sorted(draw(st.lists(st.integers(0, GRID), min_size=2, max_size=2)))
+        rise = draw(st.integers(1, GRID // 2))
+        fall = draw(st.integers(1, GRID // 2))
+        a, d = b - rise, c + fall
+        if d - a > GRID - 1:  # support narrower than one period (with rounding)
+            d = a + GRID - 1
+            c = min(c, d - 1)
+            b = min(b, c)
+            a = min(a, b - 1)
+        terms.append(Term(f"P{k}", tuple(lo + i * step for i in (a, b, c, d))))
+    return Variable(name, (lo, lo + period), tuple(terms), unit="rad", periodic=True)
+
+
+@st.composite
+def systems_with_periodic_inputs(draw: st.DrawFn) -> FuzzySystem:
+    base = draw(systems(max_inputs=2))
+    angle = draw(periodic_variables())
+    inputs = (*base.inputs, angle)
+    tables = []
+    for o in range(len(base.outputs)):
+        table = base.table(o)  # add one axis for the new input: random consequents
+        names = base.outputs[o].term_names
+        picks = draw(
+            st.lists(
+                st.sampled_from(names),
+                min_size=table.size * len(angle.terms),
+                max_size=table.size * len(angle.terms),
+            )
+        )
+        tables.append(np.array(picks, dtype=object).reshape(*table.shape, -1).tolist())
+    return FuzzySystem("random+angle", inputs, base.outputs, tuple(tables))
+
+
+def inputs_for(system: FuzzySystem, data: st.DataObject) -> np.ndarray:
+    n = data.draw(st.integers(1, 60))
+    cols = []
+    for v in system.inputs:
+        lo, hi = v.universe
+        on_grid = st.integers(-4, GRID + 4).map(lambda i, lo=lo, hi=hi: lo + i * (hi - lo) / GRID)
+        elements = st.one_of(
+            on_grid,
+            st.floats(lo - v.period, hi + v.period),
+            st.floats(allow_nan=False, allow_infinity=not v.periodic),
+            st.sampled_from([0.0, -0.0]),
+        )
+        cols.append(data.draw(arrays(np.float64, n, elements=elements)))
+    return np.stack(cols, axis=1)
+
+
+@settings(max_examples=300)
+@given(systems(), st.data())
+def test_random_systems(system: FuzzySystem, data: st.DataObject) -> None:
+    assert_same_bits(inputs_for(system, data), system)
+
+
+@settings(max_examples=150)
+@given(systems_with_periodic_inputs(), st.data())
+def test_random_systems_with_a_periodic_input(system: FuzzySystem, data: st.DataObject) -> None:
+    assert_same_bits(inputs_for(system, data), system)
+
+
+@settings(max_examples=100)
+@given(variables(name="x", max_terms=3), variables(name="y"), st.data())
+def test_rules_that_never_fire_give_zero_on_both_engines(
+    x_var: Variable, y_var: Variable, data: st.DataObject
+) -> None:
+    """Gaps in the input cover: the "no rule fired -> 0" convention, same bits."""
+    table = tuple(data.draw(st.sampled_from(y_var.term_names)) for _ in x_var.terms)
+    system = FuzzySystem("gaps", (x_var,), (y_var,), (table,))
+    x = np.linspace(x_var.universe[0] - 1, x_var.universe[1] + 1, 301)[:, None]
+    assert_same_bits(x, system)
+
+
+# -- bad input -------------------------------------------------------------------------------
+
+
+def message(system: FuzzySystem, x: object, engine: str) -> str:
+    with pytest.raises(ValueError) as info:
+        evaluate(system, x, engine=engine)  # type: ignore[arg-type]
+    return str(info.value)
+
+
+@pytest.mark.parametrize(
+    "x",
+    [
+        [[np.nan, 0.0]],
+        [[1.0, 2.0], [2.0, np.nan], [np.nan, 1.0]],
+        [[1.0, np.inf]],
+        [[1.0, 0.0], [np.inf, -np.inf]],
+        [[np.nan, np.inf]],
+        [1.0, 2.0],
+        np.zeros((3, 3)),
+        np.zeros((2, 2, 2)),
+        5.0,
+    ],
+)
+def test_bad_inputs_raise_the_same_error(x: object) -> None:
+    assert message(OA, x, "numba") == message(OA, x, "numpy")
+
+
+def test_empty_batches_and_unknown_engines() -> None:
+    for system in (OA, TO):
+        assert bits(evaluate(system, np.zeros((0, 2)))) == bits(
+            evaluate(system, np.zeros((0, 2)), engine="numpy")
+        )
+    with pytest.raises(ValueError, match="engine"):
+        evaluate(OA, [[1.0, 2.0]], engine="cuda")  # type: ignore[arg-type]
+
+
+def test_packed_tables_are_read_only_and_cached() -> None:
+    c = compile_system(OA)
+    assert c.fast is compile_system(OA).fast
+    assert not c.fast.real.flags.writeable and not c.fast.index.flags.writeable
+    n_terms = sum(len(v.terms) for v in OA.inputs)  # 4 + 8
+    n_rules = int(np.prod(OA.shape))  # 4 x 8
+    sizes = c.fast.index[: len(fast.SIZES)].tolist()
+    assert sizes[:4] == [len(OA.inputs), n_terms + 1, n_rules + 1, len(OA.outputs)]  # phantoms
+
+
+# -- the navigator ---------------------------------------------------------------------------
+
+FIELDS = ("command", "branch", "R", "Phi", "phi", "Psi", "D", "special")
+
+
+class Twin:
+    """A controller that runs the numpy and the numba navigator on the same observations.
+
+    It returns the numpy decision (so the run is the reference run) and records every
+    tick whose decisions differ in any bit.
+    """
+
+    def __init__(self, config: Config) -> None:
+        oa = load_system(config.navigator.oa_flc)
+        to = load_system(config.navigator.to_flc)
+        self.ref = PaperNavigator(config, oa, to, engine="numpy")
+        self.fast = PaperNavigator(config, oa, to, engine="numba")
+        self.ticks = 0
+        self.diffs: list[tuple[int, str]] = []
+        self.seen = np.zeros(5, dtype=bool)  # branches seen (trajectory.BRANCHES)
+        self.special = np.zeros(5, dtype=bool)
+
+    def reset(self, n_robots: int) -> None:
+        self.ref.reset(n_robots)
+        self.fast.reset(n_robots)
+
+    def step(self, obs: Observation) -> Decision:
+        a = self.ref.step(obs)
+        b = self.fast.step(obs)
+        for field in FIELDS:
+            if bits(getattr(a, field)) != bits(getattr(b, field)):
+                self.diffs.append((self.ticks, field))
+        self.seen[a.branch] = True
+        self.special[a.special] = True
+        self.ticks += 1
+        return a
+
+
+def remedies(config: Config, **changes: object) -> Config:
+    nav = config.navigator
+    rem = nav.remedies.model_copy(update=changes)
+    return config.model_copy(update={"navigator": nav.model_copy(update={"remedies": rem})})
+
+
+RUNS = [
+    ("paper-no-obstacles", "default", 0, {}),
+    ("paper-static", "default", 0, {}),
+    ("paper-dynamic", "default", 0, {}),
+    ("paper-dynamic", "noisy", 3, {}),
+    ("paper-dynamic", "paper-literal", 0, {}),
+    ("paper-static", "paper-literal", 0, {}),
+    ("paper-dynamic", "default", 0, {"oa_hold": 0.5, "closing_window": 0.3}),
+    ("paper-static", "default", 1, {"full_sectors": True, "stop_distance": 2.0}),
+]
+
+
+@pytest.mark.parametrize(("scenario", "config", "seed", "changes"), RUNS)
+def test_navigator_engines_agree_over_the_paper_runs(scenario, config, seed, changes) -> None:
+    cfg = remedies(load_config(config), **changes) if changes else load_config(config)
+    twin = Twin(cfg)
+    run(load_scenario(scenario), cfg, seed=seed, controller=twin)
+    assert twin.ticks > 100
+    assert twin.diffs == []
+    # both controllers were in charge, and the special situations came up
+    assert twin.seen[[paper.TO, paper.OA, paper.OA_SPECIAL]].all()
+    assert twin.special[[paper.NONE, paper.AHEAD, paper.RIGHT, paper.LEFT]].all()
+
+
+@st.composite
+def observation_sequences(draw: st.DrawFn) -> tuple[int, list[Observation]]:
+    n = draw(st.integers(1, 5))
+    rng = np.random.default_rng(draw(st.integers(0, 2**32 - 1)))
+    odom = np.column_stack([rng.uniform(-50, 50, (n, 2)), rng.uniform(-10, 10, n)])
+    target = rng.uniform(-50, 50, (n, 2))
+    if draw(st.booleans()):
+        target[0] = odom[0, :2]  # at the target: D = 0, Psi from arctan2(0, 0)
+    readings = rng.choice([rng.uniform(0, 30), 30.0, 0.0], size=(n, N_SENSORS))
+    seq = []
+    for _ in range(draw(st.integers(1, 6))):
+        step = draw(st.sampled_from([0.0, 0.3, 1.0, 5.0]))
+        readings = np.clip(readings - rng.uniform(-step, 2 * step, readings.shape), 0, 30)
+        readings[rng.random(readings.shape) < 0.2] = 30.0  # no echo
+        odom = odom + rng.normal(0, 0.3, odom.shape)
+        active = rng.random(n) < 0.8
+        seq.append(
+            Observation(
+                readings=readings.copy(),
+                odom=odom.copy(),
+                target=target,
+                radius=rng.uniform(0.5, 2.0, n),
+                active=active,
+            )
+        )
+    return n, seq
+
+
+@settings(max_examples=150)
+@given(observation_sequences(), st.sampled_from(list(range(len(RUNS)))))
+def test_navigator_engines_agree_on_random_observations(case, which) -> None:
+    n, seq = case
+    _, config, _, changes = RUNS[which]
+    cfg = remedies(load_config(config), **changes) if changes else load_config(config)
+    twin = Twin(cfg)
+    twin.reset(n)
+    for obs in seq:
+        twin.step(obs)
+    assert twin.diffs == []
+    assert bits(twin.ref._hold_left) == bits(twin.fast._hold_left)
+
+
+def test_navigator_bad_observations() -> None:
+    cfg = load_config("default")
+    nav = {e: PaperNavigator(cfg, OA, TO, engine=e) for e in ("numpy", "numba")}
+    obs = Observation(
+        readings=np.full((2, N_SENSORS), 30.0),
+        odom=np.array([[0.0, 0.0, np.nan], [1.0, 1.0, 0.0]]),
+        target=np.zeros((2, 2)),
+        radius=np.ones(2),
+        active=np.ones(2, dtype=bool),
+    )
+    messages = []
+    for e in ("numpy", "numba"):
+        nav[e].reset(2)
+        with pytest.raises(ValueError) as info:
+            nav[e].step(obs)
+        messages.append(str(info.value))
+    assert messages[0] == messages[1] and "NaN" in messages[0]
+    nav["numba"].reset(3)
+    with pytest.raises(ValueError, match="3 robots"):
+        nav["numba"].step(obs)
+    with pytest.raises(ValueError, match="engine"):
+        PaperNavigator(cfg, OA, TO, engine="cuda")  # type: ignore[arg-type]
