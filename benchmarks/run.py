@@ -164,11 +164,13 @@ def _bench_system(
     row = x1[0]
     batch = random_inputs(system, n_batch, seed=1)
 
-    ours_single = per_call(lambda: evaluate(system, x1), 200, 7 if quick else 15)
+    # ~0.1 s of calls per figure: a block of 200 calls lasts only 0.5 ms, and on a shared
+    # machine one slow stretch of a few ms moved the median of 15 such blocks 2x
+    ours_single = per_call(lambda: evaluate(system, x1), 1000, 9 if quick else 41)
     sk_single = per_call(lambda: skfuzzy_decide(sk, system, row), 5, 5 if quick else 9)
     sp_single = per_call(lambda: simpful_decide(sp, system, row), 5, 5 if quick else 9)
 
-    ours_batch = median_time(lambda: evaluate(system, batch), 5 if quick else 15) / n_batch
+    ours_batch = median_time(lambda: evaluate(system, batch), 9 if quick else 41) / n_batch
     sub = batch[:peer_batch_rows]
 
     def loop(decide: Callable[..., Any], peer: Any) -> None:
