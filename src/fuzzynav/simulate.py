@@ -138,7 +138,8 @@ def run(
     while True:
         readings = sense(centers, state.pose[:, 2], disk_c, disk_r)
         active = state.active
-        final = k == n_ticks or not active.any()
+        all_active = bool(active.all())
+        final = k == n_ticks or (not all_active and not active.any())
         row = len(logged)
         keep = final or (log_every > 0 and k % log_every == 0) or (log_every == 0 and k == 0)
         if keep:
@@ -187,7 +188,12 @@ def run(
         state.wheels = wheels
 
         if keep:
-            branch = np.where(active, decision.branch, np.where(state.collided, COLLIDED, ARRIVED))
+            if all_active:  # the common case: no masking needed
+                branch, special = decision.branch, decision.special
+            else:
+                ended = np.where(state.collided, COLLIDED, ARRIVED)
+                branch = np.where(active, decision.branch, ended)
+                special = np.where(active, decision.special, 0)
             log["wheels"][row] = wheels
             log["command"][row] = command
             log["R"][row] = decision.R
@@ -196,7 +202,7 @@ def run(
             log["Psi"][row] = decision.Psi
             log["D"][row] = decision.D
             log["branch"][row] = branch
-            log["special"][row] = np.where(active, decision.special, 0)
+            log["special"][row] = special
 
         k += 1
         prev_centers, prev_moving = centers, state.moving
