@@ -17,6 +17,8 @@ import sys
 import time
 from typing import Any
 
+from fuzzynav.cli import int_at_least
+
 __all__ = ["bench", "planners_arg", "seeds_arg", "workers_arg"]
 
 
@@ -61,15 +63,8 @@ def planners_arg(text: str) -> list[str]:
     return names
 
 
-def workers_arg(text: str) -> int:
-    """``--workers``: a whole number >= 1."""
-    try:
-        value = int(text)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"expected a whole number, got {text!r}") from None
-    if value < 1:
-        raise argparse.ArgumentTypeError(f"must be at least 1, got {value}")
-    return value
+#: ``--workers``: a whole number >= 1.
+workers_arg = int_at_least(1)
 
 
 class _Bar:
