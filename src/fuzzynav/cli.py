@@ -24,21 +24,34 @@ def _console(quiet: bool = False) -> Any:
     return Console(quiet=quiet, highlight=False)
 
 
-class _Progress:
+class ProgressBar:
     """A progress bar on stderr (only on a terminal) that appears once the work has
-    taken more than ``delay`` seconds; called as ``bar(done, total)``."""
+    taken more than ``delay`` seconds; called as ``bar(done, total)``.
 
-    def __init__(self, label: str, enabled: bool, *, delay: float = 0.0, amount: str) -> None:
+    The columns after the bar are ``amount`` (a rich format of done/total) and the time
+    remaining, or those that ``columns()`` returns (rich ``ProgressColumn`` objects).
+    """
+
+    def __init__(
+        self,
+        label: str,
+        enabled: bool,
+        *,
+        delay: float = 0.0,
+        amount: str = "",
+        columns: Callable[[], list[Any]] | None = None,
+    ) -> None:
         self.label = label
         self.enabled = enabled and sys.stderr.isatty()
         self.delay = delay
-        self.amount = amount  # rich format of the done/total column
+        self.amount = amount
+        self.columns = columns
         self.start = time.perf_counter()
         self._progress: Any = None
         self._task: Any = None
 
     def __call__(self, done: float, total: float) -> None:
-        if not self.enabled:
+        if not self.enabled or total == 0:
             return
         if self._progress is None:
             if time.perf_counter() - self.start < self.delay:
@@ -46,11 +59,15 @@ class _Progress:
             from rich.console import Console
             from rich.progress import BarColumn, Progress, TextColumn, TimeRemainingColumn
 
+            after = (
+                self.columns()
+                if self.columns is not None
+                else [TextColumn(self.amount), TimeRemainingColumn()]
+            )
             self._progress = Progress(
                 TextColumn("{task.description}"),
                 BarColumn(),
-                TextColumn(self.amount),
-                TimeRemainingColumn(),
+                *after,
                 console=Console(stderr=True),
                 transient=True,
             )
@@ -124,7 +141,7 @@ def cmd_run(args: argparse.Namespace) -> int:
     config = load_config(args.config)
     out = _output_dir(Path(args.out) if args.out else Path("runs") / scenario.name)
     con = _console(args.quiet)
-    bar = _Progress(
+    bar = ProgressBar(
         scenario.name,
         enabled=not args.quiet,
         delay=1.0,
@@ -165,7 +182,7 @@ def _animate(traj: Any, path: Path, fps: int, speed: float, quiet: bool) -> int:
 
     if path.suffix.lower() not in (".gif", ".mp4"):
         raise InputError(str(path), "-o", "the animation must be a .gif or an .mp4 file")
-    bar = _Progress(
+    bar = ProgressBar(
         f"rendering {path.name}",
         enabled=not quiet,
         amount="{task.completed:.0f}/{task.total:.0f} frames",

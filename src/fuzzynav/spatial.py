@@ -28,7 +28,15 @@ import numpy as np
 from numba import njit
 from numpy.typing import NDArray
 
-__all__ = ["Grid", "build_grid", "nearest_along_beams", "nearest_surfaces", "neighbours"]
+__all__ = [
+    "Grid",
+    "build_grid",
+    "check_bodies",
+    "nearest_along_beams",
+    "nearest_surfaces",
+    "neighbours",
+    "noiseless_readings",
+]
 
 FloatArray = NDArray[np.float64]
 IntArray = NDArray[np.int64]
@@ -71,6 +79,20 @@ def _cell(x: float, x0: float, h: float, n: int) -> int:
     """Index of the cell holding coordinate ``x``, clamped to ``[0, n - 1]``."""
     f = np.floor((x - x0) / h)
     return int(min(max(f, 0.0), n - 1.0))
+
+
+@njit(cache=True, inline="always")
+def _cell_box(
+    px: float, py: float, q: float, x0: float, y0: float, h: float, nx: int, ny: int
+) -> tuple[int, int, int, int]:
+    """Cells ``ix0..ix1, iy0..iy1`` covering the square of half-side ``q`` around ``p``:
+    every disk centre within ``q`` of ``p`` lies in one of them (used by every query)."""
+    return (
+        _cell(px - q, x0, h, nx),
+        _cell(px + q, x0, h, nx),
+        _cell(py - q, y0, h, ny),
+        _cell(py + q, y0, h, ny),
+    )
 
 
 @njit(cache=True)
@@ -146,10 +168,7 @@ def _neighbours(
     k = 0
     for i in range(n):
         px, py, rr = points[i, 0], points[i, 1], radius[i]
-        ix0 = _cell(px - rr, x0, h, nx)
-        ix1 = _cell(px + rr, x0, h, nx)
-        iy0 = _cell(py - rr, y0, h, ny)
-        iy1 = _cell(py + rr, y0, h, ny)
+        ix0, ix1, iy0, iy1 = _cell_box(px, py, rr, x0, y0, h, nx, ny)
         first = k
         for iy in range(iy0, iy1 + 1):
             for ix in range(ix0, ix1 + 1):
@@ -338,10 +357,7 @@ def nearest_along_beams(
             ex[s] = math.cos(directions[i, s])
             ey[s] = math.sin(directions[i, s])
         q = reach + r_max
-        ix0 = _cell(ox - q, x0, h, gx)
-        ix1 = _cell(ox + q, x0, h, gx)
-        iy0 = _cell(oy - q, y0, h, gy)
-        iy1 = _cell(oy + q, y0, h, gy)
+        ix0, ix1, iy0, iy1 = _cell_box(ox, oy, q, x0, y0, h, gx, gy)
         for iy in range(iy0, iy1 + 1):
             for ix in range(ix0, ix1 + 1):
                 c = ix + gx * iy

@@ -79,14 +79,6 @@ class Layout:
     def n_robots(self) -> int:
         return self.robot_radius.shape[0]
 
-    def disks(
-        self, robot_centers: FloatArray, moving_centers: FloatArray
-    ) -> tuple[FloatArray, FloatArray]:
-        """All disk bodies now: centres (B, 2) and radii (B,), in body order."""
-        centers = np.concatenate([robot_centers, self.static_centers, moving_centers])
-        radii = np.concatenate([self.robot_radius, self.static_radii, self.moving_radii])
-        return centers, radii
-
 
 @dataclass
 class WorldState:

@@ -17,7 +17,7 @@ import sys
 import time
 from typing import Any
 
-from fuzzynav.cli import int_at_least
+from fuzzynav.cli import ProgressBar, int_at_least
 
 __all__ = ["bench", "planners_arg", "seeds_arg", "workers_arg"]
 
@@ -67,54 +67,29 @@ def planners_arg(text: str) -> list[str]:
 workers_arg = int_at_least(1)
 
 
-class _Bar:
-    """A rich progress bar on stderr (only on a terminal): done/total, rate, ETA."""
+def _bench_columns() -> list[Any]:
+    """The bench bar's columns after the bar: done/total, rate, elapsed, ETA."""
+    from rich.progress import (
+        MofNCompleteColumn,
+        ProgressColumn,
+        TextColumn,
+        TimeElapsedColumn,
+        TimeRemainingColumn,
+    )
+    from rich.text import Text
 
-    def __init__(self, label: str, enabled: bool) -> None:
-        self.label = label
-        self.enabled = enabled and sys.stderr.isatty()
-        self._progress: Any = None
-        self._task: Any = None
+    class Rate(ProgressColumn):
+        def render(self, task: Any) -> Text:
+            speed = task.finished_speed or task.speed
+            return Text(f"{speed * 60:.1f} runs/min" if speed else "- runs/min")
 
-    def __call__(self, done: int, total: int) -> None:
-        if not self.enabled or total == 0:
-            return
-        if self._progress is None:
-            from rich.console import Console
-            from rich.progress import (
-                BarColumn,
-                MofNCompleteColumn,
-                Progress,
-                ProgressColumn,
-                TextColumn,
-                TimeElapsedColumn,
-                TimeRemainingColumn,
-            )
-            from rich.text import Text
-
-            class Rate(ProgressColumn):
-                def render(self, task: Any) -> Text:
-                    speed = task.finished_speed or task.speed
-                    return Text(f"{speed * 60:.1f} runs/min" if speed else "- runs/min")
-
-            self._progress = Progress(
-                TextColumn("{task.description}"),
-                BarColumn(),
-                MofNCompleteColumn(),
-                Rate(),
-                TimeElapsedColumn(),
-                TextColumn("ETA"),
-                TimeRemainingColumn(),
-                console=Console(stderr=True),
-                transient=True,
-            )
-            self._progress.start()
-            self._task = self._progress.add_task(self.label, total=total)
-        self._progress.update(self._task, completed=done)
-
-    def close(self) -> None:
-        if self._progress is not None:
-            self._progress.stop()
+    return [
+        MofNCompleteColumn(),
+        Rate(),
+        TimeElapsedColumn(),
+        TextColumn("ETA"),
+        TimeRemainingColumn(),
+    ]
 
 
 def _duration(seconds: float) -> str:
@@ -159,7 +134,7 @@ def bench(args: argparse.Namespace) -> int:
         if args.retry_errors:
             failed = [k for k, s in store.status_by_key(keys).items() if s != "ok"]
             store.delete(failed)
-        bar = _Bar(f"bench {name}", enabled=not args.quiet)
+        bar = ProgressBar(f"bench {name}", enabled=not args.quiet, columns=_bench_columns)
         t0 = time.perf_counter()
         interrupted = False
         try:
