@@ -7,6 +7,7 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 from test_spatial import _layout
 
+from fuzzynav import fpmath as fm
 from fuzzynav.kinematics import advance, arc_step, body_velocity, limit_wheels
 
 
@@ -94,7 +95,7 @@ def test_check_bodies_equals_the_numpy_functions(seed, n, offset):
     disk_c = np.concatenate([centers, sc, mc])
     disk_r = np.concatenate([r, sr, mr])
     gap, nearest = clearances(centers, _layout(r, wa, wb), disk_c, disk_r, engine="numpy")
-    dist = np.hypot(*(target - centers).T)
+    dist = fm.np_hypot(*(target - centers).T)
     for a, b in zip(got, (centers, disk_c, disk_r, gap, nearest, dist), strict=True):
         np.testing.assert_array_equal(a, b)
     assert pending == bool(np.any((gap < 0) & ~collided) or np.any((dist <= tol) & active))

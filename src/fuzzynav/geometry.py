@@ -31,6 +31,8 @@ import math
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
+from fuzzynav import fpmath as fm
+
 __all__ = [
     "cone_disk_distance",
     "cone_segment_distance",
@@ -119,7 +121,7 @@ def unit(angle: ArrayLike) -> FloatArray:
            [0., 1.]])
     """
     a = np.asarray(angle, dtype=np.float64)
-    return np.stack((np.cos(a), np.sin(a)), axis=-1)
+    return np.stack((fm.np_cos(a), fm.np_sin(a)), axis=-1)
 
 
 def point_segment_distance(points: ArrayLike, a: ArrayLike, b: ArrayLike) -> FloatArray:
@@ -156,7 +158,7 @@ def point_segment_distance(points: ArrayLike, a: ArrayLike, b: ArrayLike) -> Flo
     with np.errstate(invalid="ignore", divide="ignore", over="ignore"):
         s = np.where(dd > 0.0, -(ax * dx + ay * dy) / dd, 0.0)
     s = np.clip(s, 0.0, 1.0)
-    return np.hypot(ax + s * dx, ay + s * dy)
+    return fm.np_hypot(ax + s * dx, ay + s * dy)
 
 
 def cone_disk_distance(
@@ -243,8 +245,8 @@ def cone_disk_distance(
     r = np.broadcast_to(r, c.shape[:2])[:, None, :]  # (1 or N, 1, M)
     cx = (c[:, :, 0] - o[:, None, 0])[:, None, :]  # (N, 1, M)
     cy = (c[:, :, 1] - o[:, None, 1])[:, None, :]
-    ex = np.cos(th)[:, :, None]  # (N, S, 1)
-    ey = np.sin(th)[:, :, None]
+    ex = fm.np_cos(th)[:, :, None]  # (N, S, 1)
+    ey = fm.np_sin(th)[:, :, None]
     return _cone_disk(cx, cy, r, ex, ey, cb, sb)
 
 
@@ -349,8 +351,8 @@ def cone_segment_distance(
     ay = (a_[:, :, 1] - o[:, None, 1])[:, None, :]
     dx = (b_[:, :, 0] - a_[:, :, 0])[:, None, :]  # (1 or N, 1, W)
     dy = (b_[:, :, 1] - a_[:, :, 1])[:, None, :]
-    ex = np.cos(th)[:, :, None]  # (N, S, 1)
-    ey = np.sin(th)[:, :, None]
+    ex = fm.np_cos(th)[:, :, None]  # (N, S, 1)
+    ey = fm.np_sin(th)[:, :, None]
     return _cone_segment(ax, ay, dx, dy, ex, ey, cb, sb)
 
 
@@ -367,7 +369,7 @@ def _cone_segment(
     """Core of `cone_segment_distance`: apex-relative ``A (N, 1, W)``, ``D = B - A``."""
     dd = dx * dx + dy * dy
     # Slack of each half-plane test; the tiny constant keeps it > 0 for A = D = 0.
-    neg_slack = -(_ANGLE_TOL * (np.hypot(ax, ay) + np.sqrt(dd)) + 1e-300)  # (N, 1, W)
+    neg_slack = -(_ANGLE_TOL * (fm.np_hypot(ax, ay) + np.sqrt(dd)) + 1e-300)  # (N, 1, W)
     # The cone is {p : n_k · p >= 0, k = 0, 1, 2} with the inward normals of the
     # right edge e_r = u(theta - beta), of the left edge e_l = u(theta + beta), and
     # the axis e itself: n_0 · p = e_r × p, n_1 · p = p × e_l, n_2 · p = e · p.
@@ -387,7 +389,7 @@ def _cone_segment(
         # Unconstrained nearest point of the segment to the apex, then clipped.
         s_star = np.where(dd > 0.0, -(ax * dx + ay * dy) / dd, 0.0)  # (N, 1, W)
     s = np.where(meets, np.clip(s_star, s_lo, s_hi), 0.0)
-    return np.where(meets, np.hypot(ax + s * dx, ay + s * dy), np.inf)
+    return np.where(meets, fm.np_hypot(ax + s * dx, ay + s * dy), np.inf)
 
 
 # ----------------------------------------------------------------------------- helpers
@@ -398,7 +400,7 @@ def _half_angle_cos_sin(half_angle: float) -> tuple[float, float]:
     if not 0.0 <= beta <= math.pi / 2 + 1e-12:
         raise ValueError(f"half_angle must be in [0, pi/2] rad, got {half_angle!r}")
     beta = min(beta, math.pi / 2)
-    return math.cos(beta), math.sin(beta)
+    return fm.cos(beta), fm.sin(beta)
 
 
 def _points(x: ArrayLike, name: str) -> FloatArray:

@@ -17,6 +17,7 @@ import numpy as np
 from numba import njit
 from numpy.typing import NDArray
 
+from fuzzynav import fpmath as fm
 from fuzzynav.geometry import wrap_rad
 
 FloatArray = NDArray[np.float64]
@@ -76,11 +77,11 @@ def arc_step(pose: FloatArray, v: FloatArray, omega: FloatArray, dt: float) -> F
     """
     dtheta = omega * dt
     # np.sinc(x) = sin(pi x) / (pi x); chord = v dt sin(dtheta/2) / (dtheta/2)
-    chord = v * dt * np.sinc(dtheta / (2.0 * np.pi))
+    chord = v * dt * fm.sinc(dtheta / (2.0 * np.pi))
     mid = pose[:, 2] + 0.5 * dtheta
     out = np.empty_like(pose)
-    out[:, 0] = pose[:, 0] + chord * np.cos(mid)
-    out[:, 1] = pose[:, 1] + chord * np.sin(mid)
+    out[:, 0] = pose[:, 0] + chord * fm.np_cos(mid)
+    out[:, 1] = pose[:, 1] + chord * fm.np_sin(mid)
     out[:, 2] = wrap_rad(pose[:, 2] + dtheta)
     return out
 
@@ -117,7 +118,8 @@ def body_center(pose: FloatArray, axle_offset: float) -> FloatArray:
     """
     if axle_offset == 0.0:
         return pose[:, :2].copy()
-    return pose[:, :2] + axle_offset * np.stack([np.cos(pose[:, 2]), np.sin(pose[:, 2])], axis=1)
+    heading = pose[:, 2]
+    return pose[:, :2] + axle_offset * np.stack([fm.np_cos(heading), fm.np_sin(heading)], axis=1)
 
 
 # -- the compiled tick ----------------------------------------------------------------------
@@ -141,10 +143,10 @@ def _arc(x: float, y: float, th: float, v: float, omega: float, dt: float, out, 
     s = math.pi * (dtheta / (2.0 * math.pi))
     if s == 0.0:
         s = _EPS
-    chord = v * dt * (math.sin(s) / s)
+    chord = v * dt * (fm.sin(s) / s)
     mid = th + 0.5 * dtheta
-    out[i, 0] = x + chord * math.cos(mid)
-    out[i, 1] = y + chord * math.sin(mid)
+    out[i, 0] = x + chord * fm.cos(mid)
+    out[i, 1] = y + chord * fm.sin(mid)
     out[i, 2] = _wrap_rad(th + dtheta)
 
 

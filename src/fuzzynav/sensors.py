@@ -15,7 +15,8 @@ one per robot.
 Examples
 --------
 >>> import numpy as np
->>> from fuzzynav.config import SensorParams
+>>> from fuzzynav import fpmath as fm
+from fuzzynav.config import SensorParams
 >>> readings, hit = read_sensors(
 ...     origins=np.array([[0.0, 0.0]]), headings=np.array([0.0]), body_radii=np.array([4.0]),
 ...     disk_centers=np.array([[0.0, 0.0], [20.0, 0.0]]), disk_radii=np.array([4.0, 3.0]),
@@ -33,6 +34,7 @@ from collections.abc import Callable, Sequence
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
+from fuzzynav import fpmath as fm
 from fuzzynav.config import SensorParams
 from fuzzynav.geometry import (
     _half_angle_cos_sin,
@@ -241,7 +243,7 @@ def read_sensors(
         u = np.ones((n, N_SENSORS))
         for i, rng in enumerate(rngs):  # one stream per robot (SPEC §3, STYLE 4)
             if noisy:
-                z[i] = rng.standard_normal(N_SENSORS)
+                z[i] = fm.standard_normal(rng, N_SENSORS)
             if dropping:
                 u[i] = rng.random(N_SENSORS)
         if noisy:

@@ -20,6 +20,7 @@ from collections.abc import Callable
 
 import numpy as np
 
+from fuzzynav import fpmath as fm
 from fuzzynav.config import Config
 from fuzzynav.controllers.base import Controller, Observation, Truth, make_controller
 from fuzzynav.geometry import _half_angle_cos_sin
@@ -151,7 +152,8 @@ def run(
             log["clearance"][row] = clear
         if final:
             log["branch"][row] = np.where(state.collided, COLLIDED, ARRIVED) * ~active
-            log["D"][row] = np.hypot(*(layout.target - state.odom[:, :2]).T) / layout.robot_radius
+            to_go = layout.target - state.odom[:, :2]
+            log["D"][row] = fm.np_hypot(to_go[:, 0], to_go[:, 1]) / layout.robot_radius
             break
 
         truth = None
@@ -171,7 +173,7 @@ def run(
         controller_seconds += _time.perf_counter() - t0
         err = _NO_ERROR
         if rob.encoder_noise > 0:
-            err = np.array([g.standard_normal(2) for g in encoder_rngs])
+            err = np.array([fm.standard_normal(g, 2) for g in encoder_rngs])
         state.pose, state.odom, wheels, command = advance(
             state.pose,
             state.odom,

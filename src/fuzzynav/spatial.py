@@ -12,10 +12,10 @@ lists, which costs more than the query. A grid built and queried inside the same
 numba kernel as the geometry keeps the whole tick in compiled code with no Python
 per robot; its correctness is checked against brute force (tests/test_spatial.py).
 
-All kernels use only ``+ - * /``, ``sqrt``, ``hypot``, ``sin`` and ``cos`` in the same
-order as the numpy reference implementations (:mod:`fuzzynav.geometry`,
-:func:`fuzzynav.sensors.read_sensors` with ``engine="numpy"`` and
-:func:`fuzzynav.world.clearances`), so their results are bit-identical to them
+All kernels use only ``+ - * /``, ``sqrt`` and the portable ``hypot``, ``sin`` and ``cos``
+of :mod:`fuzzynav.fpmath`, in the same order as the numpy reference implementations
+(:mod:`fuzzynav.geometry`, :func:`fuzzynav.sensors.read_sensors` with ``engine="numpy"``
+and :func:`fuzzynav.world.clearances`), so their results are bit-identical to them
 (tests/test_spatial.py, tests/test_digest.py). Frames: world frame, lengths in units,
 angles in radians.
 """
@@ -27,6 +27,8 @@ import math
 import numpy as np
 from numba import njit
 from numpy.typing import NDArray
+
+from fuzzynav import fpmath as fm
 
 __all__ = [
     "Grid",
@@ -260,7 +262,7 @@ def _nanmin(a, b):
 def _cone_segment(ax, ay, dx, dy, ex, ey, cb, sb):
     """Scalar `fuzzynav.geometry._cone_segment` (same operations, same order)."""
     dd = dx * dx + dy * dy
-    neg_slack = -(_ANGLE_TOL * (math.hypot(ax, ay) + math.sqrt(dd)) + 1e-300)
+    neg_slack = -(_ANGLE_TOL * (fm.hypot(ax, ay) + math.sqrt(dd)) + 1e-300)
     s_lo = -math.inf
     s_hi = math.inf
     for k in range(3):
@@ -295,7 +297,7 @@ def _cone_segment(ax, ay, dx, dy, ex, ey, cb, sb):
     s_star = -(ax * dx + ay * dy) / dd if dd > 0.0 else 0.0
     # np.clip(s_star, s_lo, s_hi) = min(max(s_star, s_lo), s_hi)
     s = _nanmin(_nanmax(s_star, s_lo), s_hi)
-    return math.hypot(ax + s * dx, ay + s * dy)
+    return fm.hypot(ax + s * dx, ay + s * dy)
 
 
 @njit(cache=True)
@@ -308,7 +310,7 @@ def _point_segment(px, py, ax_, ay_, bx, by):
     dd = dx * dx + dy * dy
     s = -(ax * dx + ay * dy) / dd if dd > 0.0 else 0.0
     s = min(max(s, 0.0), 1.0) if s == s else s
-    return math.hypot(ax + s * dx, ay + s * dy)
+    return fm.hypot(ax + s * dx, ay + s * dy)
 
 
 @njit(cache=True)
@@ -354,8 +356,8 @@ def nearest_along_beams(
         oy = origins[i, 1]
         reach = rho + margin * (1.0 + rho) + body_radii[i]
         for s in range(n_beams):
-            ex[s] = math.cos(directions[i, s])
-            ey[s] = math.sin(directions[i, s])
+            ex[s] = fm.cos(directions[i, s])
+            ey[s] = fm.sin(directions[i, s])
         q = reach + r_max
         ix0, ix1, iy0, iy1 = _cell_box(ox, oy, q, x0, y0, h, gx, gy)
         for iy in range(iy0, iy1 + 1):
@@ -515,11 +517,11 @@ def check_bodies(
             centers[i, 0] = pose[i, 0]
             centers[i, 1] = pose[i, 1]
         else:
-            centers[i, 0] = pose[i, 0] + axle_offset * math.cos(pose[i, 2])
-            centers[i, 1] = pose[i, 1] + axle_offset * math.sin(pose[i, 2])
+            centers[i, 0] = pose[i, 0] + axle_offset * fm.cos(pose[i, 2])
+            centers[i, 1] = pose[i, 1] + axle_offset * fm.sin(pose[i, 2])
         disk_c[i] = centers[i]
         disk_r[i] = robot_radius[i]
-        dist[i] = math.hypot(target[i, 0] - centers[i, 0], target[i, 1] - centers[i, 1])
+        dist[i] = fm.hypot(target[i, 0] - centers[i, 0], target[i, 1] - centers[i, 1])
     for j in range(s):
         disk_c[n + j] = static_centers[j]
         disk_r[n + j] = static_radii[j]

@@ -25,6 +25,7 @@ import numpy as np
 from numba import njit
 from numpy.typing import NDArray
 
+from fuzzynav import fpmath as fm
 from fuzzynav.config import Config
 from fuzzynav.controllers.base import Decision, Observation, register_controller
 from fuzzynav.fuzzy import FuzzySystem, compile_system, evaluate
@@ -119,7 +120,7 @@ def sensed_points(odom: FloatArray, radius: FloatArray, readings: FloatArray) ->
     ang = odom[:, 2:3] + SENSOR_BEARINGS_RAD[None, :]
     reach = radius[:, None] + readings
     return np.stack(
-        [odom[:, 0:1] + reach * np.cos(ang), odom[:, 1:2] + reach * np.sin(ang)], axis=-1
+        [odom[:, 0:1] + reach * fm.np_cos(ang), odom[:, 1:2] + reach * fm.np_sin(ang)], axis=-1
     )
 
 
@@ -147,8 +148,8 @@ def risk_direction(
     (N,) phi [deg, robot frame, + left, wrapped to [-180, 180)]
     """
     v_o = (p_now - p_prev) / dt
-    speed = np.hypot(v_o[:, 0], v_o[:, 1])
-    away = np.degrees(np.arctan2(-v_o[:, 1], -v_o[:, 0]) - heading)
+    speed = fm.np_hypot(v_o[:, 0], v_o[:, 1])
+    away = np.degrees(fm.np_arctan2(-v_o[:, 1], -v_o[:, 0]) - heading)
     moving = np.isfinite(speed) & (speed >= static_speed)
     return np.where(moving, wrap_deg(away), Phi)
 
@@ -213,8 +214,8 @@ def target_inputs(
     """
     dx = target[:, 0] - odom[:, 0]
     dy = target[:, 1] - odom[:, 1]
-    D = np.hypot(dx, dy) / radius
-    Psi = wrap_deg(np.degrees(odom[:, 2] - np.arctan2(dy, dx)))
+    D = fm.np_hypot(dx, dy) / radius
+    Psi = wrap_deg(np.degrees(odom[:, 2] - fm.np_arctan2(dy, dx)))
     return D, Psi
 
 
@@ -342,7 +343,7 @@ class PaperNavigator:
             w.num,
             w.den,
         )
-        np.arctan2(w.num, w.den, out=w.angle)  # numpy's, as the reference (risk, target)
+        fm.np_arctan2(w.num, w.den, out=w.angle)  # the portable arctan2 (risk, target)
         branch = np.empty(n, dtype=np.int8)
         special = np.empty(n, dtype=np.int8)
         Phi, phi, Psi = np.empty(n), np.empty(n), np.empty(n)
@@ -556,17 +557,17 @@ def _sense_kernel(
         for i in range(m):
             ang = theta + bearings_rad[i]
             reach = radius[r] + s[r, i]
-            points[r, i, 0] = odom[r, 0] + reach * np.cos(ang)
-            points[r, i, 1] = odom[r, 1] + reach * np.sin(ang)
+            points[r, i, 0] = odom[r, 0] + reach * fm.cos(ang)
+            points[r, i, 1] = odom[r, 1] + reach * fm.sin(ang)
         vx = (points[r, best_i, 0] - p_prev[r, best_i, 0]) / lag_dt
         vy = (points[r, best_i, 1] - p_prev[r, best_i, 1]) / lag_dt
-        speed[r] = np.hypot(vx, vy)
+        speed[r] = fm.hypot(vx, vy)
         num[r] = -vy
         den[r] = -vx
 
         dx = target[r, 0] - odom[r, 0]
         dy = target[r, 1] - odom[r, 1]
-        D[r] = np.hypot(dx, dy) / radius[r]
+        D[r] = fm.hypot(dx, dy) / radius[r]
         num[n + r] = dy
         den[n + r] = dx
 
