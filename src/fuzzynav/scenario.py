@@ -92,7 +92,9 @@ class RobotSpec(_Frozen):
         """Initial heading [rad, world frame]."""
         if self.heading is not None:
             return math.radians(self.heading)
-        return math.atan2(self.target[1] - self.start[1], self.target[0] - self.start[0])
+        from fuzzynav.fpmath import atan2  # portable (libm's atan2 depends on the CPU)
+
+        return atan2(self.target[1] - self.start[1], self.target[0] - self.start[0])
 
 
 class StaticObstacleSpec(_Frozen):
