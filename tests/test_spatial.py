@@ -1,4 +1,10 @@
-"""The grid index and the compiled world queries against brute force (fuzzynav.spatial)."""
+"""The compiled world queries (fuzzynav.spatial) against all-pairs numpy code.
+
+Sensing and clearances run their own loops over the grid (the same cell boxes); each is
+compared bit for bit with the all-pairs reference on layouts made to be hard for a grid:
+clusters, coincident centres, one body larger than a cell, wide extents, robots outside
+the indexed area.
+"""
 
 from __future__ import annotations
 
@@ -8,7 +14,7 @@ from hypothesis import strategies as st
 
 from fuzzynav.config import SensorParams
 from fuzzynav.sensors import read_sensors
-from fuzzynav.spatial import build_grid, neighbours
+from fuzzynav.spatial import _build, _grid_params
 from fuzzynav.world import Layout, clearances
 
 coords = st.floats(-300, 300, allow_nan=False, width=64)
@@ -31,19 +37,6 @@ def layouts(draw, max_bodies: int = 40):
     if b > 1 and draw(st.booleans()):
         radii[-1] = scale  # one body far larger than the rest (and than a grid cell)
     return centers, radii, rng
-
-
-@settings(max_examples=200, deadline=None)
-@given(layouts(), st.floats(0.0, 400.0), st.integers(0, 20))
-def test_grid_neighbours_equal_brute_force(layout, radius, n_queries):
-    centers, _, rng = layout
-    queries = np.vstack([rng.uniform(-500, 500, (n_queries, 2)), centers[:3]])
-    r = rng.uniform(0.0, radius, queries.shape[0])
-    indptr, idx = neighbours(queries, r, centers, build_grid(centers, float(rng.uniform(0.1, 50))))
-    for i, q in enumerate(queries):
-        d2 = ((centers - q) ** 2).sum(axis=1)
-        brute = np.flatnonzero(d2 < r[i] ** 2)
-        assert idx[indptr[i] : indptr[i + 1]].tolist() == brute.tolist()
 
 
 def _walls(rng, k, scale):
@@ -124,7 +117,8 @@ def test_fast_clearances_are_bit_identical_to_numpy(layout, n_robots, n_walls):
 
 def test_grid_is_bounded_for_sparse_worlds():
     """Two far-apart bodies do not make a huge grid (cells grow instead)."""
-    grid = build_grid(np.array([[0.0, 0.0], [1e7, 1e7]]), 1.0)
-    nx, ny = grid.shape
+    centers = np.array([[0.0, 0.0], [1e7, 1e7]])
+    x0, y0, h, nx, ny = _grid_params(centers, 1.0)
     assert nx * ny <= 4 * 2 + 16
-    assert grid.order.tolist() == [0, 1]
+    start, order = _build(centers, x0, y0, h, nx, ny)
+    assert order.tolist() == [0, 1] and start[-1] == 2

@@ -31,12 +31,9 @@ from numpy.typing import NDArray
 from fuzzynav import fpmath as fm
 
 __all__ = [
-    "Grid",
-    "build_grid",
     "check_bodies",
     "nearest_along_beams",
     "nearest_surfaces",
-    "neighbours",
     "noiseless_readings",
 ]
 
@@ -45,35 +42,6 @@ IntArray = NDArray[np.int64]
 
 _ANGLE_TOL = 1e-12  # == fuzzynav.geometry._ANGLE_TOL
 _MAX_CELLS_PER_BODY = 4
-
-
-class Grid:
-    """A uniform grid over disk centres (a plain holder of the arrays built by numba).
-
-    Attributes
-    ----------
-    origin : (2,) lower-left corner [units, world frame]
-    cell : cell side [units]
-    shape : (nx, ny) cells
-    start : (nx * ny + 1,) CSR offsets into ``order`` per cell (cell = ix + nx * iy)
-    order : (B,) body indices sorted by cell, ascending within a cell
-    """
-
-    __slots__ = ("cell", "order", "origin", "shape", "start")
-
-    def __init__(
-        self,
-        origin: FloatArray,
-        cell: float,
-        shape: tuple[int, int],
-        start: IntArray,
-        order: IntArray,
-    ) -> None:
-        self.origin = origin
-        self.cell = cell
-        self.shape = shape
-        self.start = start
-        self.order = order
 
 
 @njit(cache=True, inline="always")
@@ -140,83 +108,6 @@ def _build(centers: FloatArray, x0: float, y0: float, h: float, nx: int, ny: int
         order[fill[c]] = i
         fill[c] += 1
     return count, order
-
-
-def build_grid(centers: FloatArray, cell: float) -> Grid:
-    """Index disk ``centers (B, 2)`` [units, world frame] in square cells of side >= ``cell``."""
-    c = np.ascontiguousarray(centers, dtype=np.float64).reshape(-1, 2)
-    x0, y0, h, nx, ny = _grid_params(c, float(cell))
-    start, order = _build(c, x0, y0, h, nx, ny)
-    return Grid(np.array([x0, y0]), h, (nx, ny), start, order)
-
-
-@njit(cache=True)
-def _neighbours(
-    points: FloatArray,
-    radius: FloatArray,
-    centers: FloatArray,
-    x0: float,
-    y0: float,
-    h: float,
-    nx: int,
-    ny: int,
-    start: IntArray,
-    order: IntArray,
-):
-    n = points.shape[0]
-    indptr = np.zeros(n + 1, dtype=np.int64)
-    cap = max(16, 4 * n)
-    out = np.empty(cap, dtype=np.int64)
-    k = 0
-    for i in range(n):
-        px, py, rr = points[i, 0], points[i, 1], radius[i]
-        ix0, ix1, iy0, iy1 = _cell_box(px, py, rr, x0, y0, h, nx, ny)
-        first = k
-        for iy in range(iy0, iy1 + 1):
-            for ix in range(ix0, ix1 + 1):
-                c = ix + nx * iy
-                for s in range(start[c], start[c + 1]):
-                    j = order[s]
-                    dx = centers[j, 0] - px
-                    dy = centers[j, 1] - py
-                    if dx * dx + dy * dy < rr * rr:
-                        if k == out.shape[0]:
-                            grown = np.empty(2 * k, dtype=np.int64)
-                            grown[:k] = out
-                            out = grown
-                        out[k] = j
-                        k += 1
-        out[first:k].sort()
-        indptr[i + 1] = k
-    return indptr, out[:k].copy()
-
-
-def neighbours(
-    points: FloatArray, radius: FloatArray | float, centers: FloatArray, grid: Grid | None = None
-) -> tuple[IntArray, IntArray]:
-    """Disks whose centre is strictly within ``radius`` of each point, via the grid.
-
-    Parameters
-    ----------
-    points : (N, 2) query points [units, world frame]
-    radius : (N,) or scalar query radius [units]
-    centers : (B, 2) disk centres [units, world frame]
-    grid : an index of ``centers`` (built with cell = max radius when omitted)
-
-    Returns
-    -------
-    indptr : (N + 1,), indices : (nnz,)
-        CSR lists: the neighbours of point ``i`` are ``indices[indptr[i]:indptr[i+1]]``,
-        ascending — exactly the ``j`` with ``|c_j - p_i|^2 < radius_i^2``.
-    """
-    p = np.ascontiguousarray(points, dtype=np.float64).reshape(-1, 2)
-    c = np.ascontiguousarray(centers, dtype=np.float64).reshape(-1, 2)
-    r = np.ascontiguousarray(np.broadcast_to(np.asarray(radius, dtype=np.float64), (p.shape[0],)))
-    if grid is None:
-        grid = build_grid(c, float(r.max()) if r.size else 1.0)
-    x0, y0 = grid.origin
-    nx, ny = grid.shape
-    return _neighbours(p, r, c, x0, y0, grid.cell, nx, ny, grid.start, grid.order)
 
 
 # -- sensing ------------------------------------------------------------------------------
