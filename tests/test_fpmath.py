@@ -148,3 +148,17 @@ def test_standard_normal_is_normal_and_draws_a_fixed_number_of_uniforms():
     want = [r0 * fm.cos(2 * math.pi * u[1]), r0 * fm.sin(2 * math.pi * u[1])]
     assert fm.standard_normal(np.random.default_rng(3), 2).tolist() == want
     assert fm.standard_normal(np.random.default_rng(3), (2, 2)).shape == (2, 2)
+
+
+def test_box_muller_is_standard_normal_applied_pairwise():
+    u = np.random.default_rng(5).random((3, 16))
+    z = fm.box_muller(u)
+    assert z.shape == (3, 16)
+    flat = np.empty(48)
+    for i in range(0, 48, 2):
+        r = math.sqrt(-2.0 * fm.log(1.0 - u.flat[i]))
+        flat[i] = r * fm.cos(2 * math.pi * u.flat[i + 1])
+        flat[i + 1] = r * fm.sin(2 * math.pi * u.flat[i + 1])
+    assert z.reshape(-1).tobytes() == flat.tobytes()
+    with pytest.raises(ValueError, match="even length"):
+        fm.box_muller(np.zeros((2, 3)))

@@ -66,6 +66,7 @@ __all__ = [
     "acos",
     "asin",
     "atan2",
+    "box_muller",
     "cos",
     "hypot",
     "log",
@@ -113,29 +114,29 @@ def _rem_pio2(x: float) -> tuple[int, float, float]:  # pragma: no cover - compi
 
     Cody--Waite: ``n * _PIO2_k`` is exact while ``|n| < 2**20`` (33-bit parts of pi/2),
     and a second and a third part of pi/2 are brought in when the first subtraction
-    cancels more than 16 (then 49) bits, so ``y0 + y1`` is good to some 118 (151) bits.
+    cancels more than 16 (then 49) bits (``|y0| < 2**-16 |x|``), so ``y0 + y1`` is good to
+    some 118 (151) bits.
     Valid for ``|x| <= _REDUCE_MAX``. Returns ``n mod 4`` as ``n``.
     """
     fn = (x * _INVPIO2 + _ROUND) - _ROUND  # nearest integer (exact for |x| < 2**51)
     r = x - fn * _PIO2_1  # exact
     w = fn * _PIO2_1T
     y0 = r - w
-    j = math.frexp(x)[1]
-    if j - math.frexp(y0)[1] > 16:  # second part of pi/2
+    ax = abs(x)
+    if abs(y0) < ax * 1.52587890625e-05:  # 2**-16: more than 16 bits cancelled
         t = r
         w = fn * _PIO2_2
         r = t - w
         w = fn * _PIO2_2T - ((t - r) - w)
         y0 = r - w
-        if j - math.frexp(y0)[1] > 49:  # third part of pi/2
+        if abs(y0) < ax * 1.7763568394002505e-15:  # 2**-49: more than 49 bits
             t = r
             w = fn * _PIO2_3
             r = t - w
             w = fn * _PIO2_3T - ((t - r) - w)
             y0 = r - w
     y1 = (r - y0) - w
-    q = fn - 4.0 * math.floor(fn * 0.25)  # fn mod 4, exact (in 0..3)
-    return int(q), y0, y1
+    return int(fn) & 3, y0, y1
 
 
 # -- kernels on [-pi/4, pi/4] (fdlibm k_sin.c, k_cos.c) -------------------------------------
@@ -448,7 +449,7 @@ def np_arccos(x):  # pragma: no cover - compiled
 
 @njit(**_JIT)
 def _box_muller(u: FloatArray, out: FloatArray) -> None:  # pragma: no cover - compiled
-    """Pairs of standard normals from pairs of uniforms in [0, 1): ``out[:len(out)]``."""
+    """Standard normals ``out (n,)`` from uniforms ``u (n + n % 2,)`` in [0, 1), pairwise."""
     n = out.shape[0]
     for i in range(0, n, 2):
         r = math.sqrt(-2.0 * log(1.0 - u[i]))  # 1 - u in (0, 1]: log is finite
@@ -456,6 +457,26 @@ def _box_muller(u: FloatArray, out: FloatArray) -> None:  # pragma: no cover - c
         out[i] = r * cos(a)
         if i + 1 < n:
             out[i + 1] = r * sin(a)
+
+
+def box_muller(u: ArrayLike) -> FloatArray:
+    """Standard normals from uniforms in [0, 1), the same bits on every machine.
+
+    Parameters
+    ----------
+    u : (..., 2k) uniforms, e.g. ``rng.random((n, 16))``: each consecutive pair along the
+        last axis, ``(u1, u2)``, gives ``sqrt(-2 log(1 - u1)) (cos, sin)(2 pi u2)``
+
+    Returns
+    -------
+    ndarray of the shape of ``u``
+    """
+    a = np.ascontiguousarray(u, dtype=np.float64)
+    if a.ndim == 0 or a.shape[-1] % 2:
+        raise ValueError(f"the last axis of u must have an even length, got {a.shape}")
+    out = np.empty(a.size)
+    _box_muller(a.reshape(-1), out)
+    return out.reshape(a.shape)
 
 
 def standard_normal(rng: np.random.Generator, size: int | tuple[int, ...]) -> FloatArray:

@@ -143,9 +143,10 @@ def read_sensors(
     rngs : sequence of numpy.random.Generator, length N, optional
         One generator per robot; required when ``params.noise > 0`` or
         ``params.dropout > 0``. Per call, robot ``i`` draws from ``rngs[i]``
-        exactly 16 standard normals (if noise > 0), then 16 uniforms (if
-        dropout > 0), whatever the geometry, so its stream does not depend on the
-        other robots or on what it sees.
+        exactly 16 uniforms for its noise (if noise > 0; made standard normal by
+        :func:`fuzzynav.fpmath.box_muller`), then 16 uniforms (if dropout > 0),
+        whatever the geometry, so its stream does not depend on the other robots or on
+        what it sees.
 
     Returns
     -------
@@ -243,9 +244,11 @@ def read_sensors(
         u = np.ones((n, N_SENSORS))
         for i, rng in enumerate(rngs):  # one stream per robot (SPEC §3, STYLE 4)
             if noisy:
-                z[i] = fm.standard_normal(rng, N_SENSORS)
+                z[i] = rng.random(N_SENSORS)  # uniforms; made normal below, all at once
             if dropping:
                 u[i] = rng.random(N_SENSORS)
+        if noisy:
+            z = fm.box_muller(z)  # portable Gaussian variates (docs/reproducibility.md)
         if noisy:
             readings = np.where(echo, np.clip(readings + params.noise * z, 0.0, rho), readings)
             echo &= readings < rho

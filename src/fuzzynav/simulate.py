@@ -173,7 +173,7 @@ def run(
         controller_seconds += _time.perf_counter() - t0
         err = _NO_ERROR
         if rob.encoder_noise > 0:
-            err = np.array([fm.standard_normal(g, 2) for g in encoder_rngs])
+            err = fm.box_muller(np.array([g.random(2) for g in encoder_rngs]))
         state.pose, state.odom, wheels, command = advance(
             state.pose,
             state.odom,
