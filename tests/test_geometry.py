@@ -18,7 +18,6 @@ from fuzzynav.geometry import (
     cone_disk_distance,
     cone_segment_distance,
     point_segment_distance,
-    unit,
     wrap_deg,
     wrap_rad,
 )
@@ -198,14 +197,6 @@ def test_wrap_shapes_and_nan():
     assert wrap_deg(np.zeros((3, 4))).shape == (3, 4)
     assert np.isnan(wrap_rad(np.nan))
     assert isinstance(wrap_deg(10.0), float)
-
-
-def test_unit():
-    a = np.linspace(-7, 7, 31).reshape(31, 1)
-    u = unit(a)
-    assert u.shape == (31, 1, 2)
-    np.testing.assert_allclose(np.hypot(u[..., 0], u[..., 1]), 1.0)
-    np.testing.assert_allclose(np.arctan2(u[..., 1], u[..., 0]), np.angle(np.exp(1j * a)))
 
 
 # ----------------------------------------------------------------------------- point-segment
@@ -445,7 +436,12 @@ def test_cone_segment_degenerate_cases():
     assert _seg1(o, 0.0, 0.2, (10.0, -5.0), (10.0, 5.0)) == 10.0
     # nearest point outside the cone: the nearest point is on an edge ray
     # (the line p·u(60°) = 5 from 140° to -25°: in the cone from -25° to 30°)
-    far = [5 / math.cos(math.radians(f - 60)) * unit(math.radians(f)) for f in (140, -25)]
+    far = [
+        5
+        / math.cos(math.radians(f - 60))
+        * np.array([math.cos(math.radians(f)), math.sin(math.radians(f))])
+        for f in (140, -25)
+    ]
     assert _seg1(o, 0.0, b30, tuple(far[0]), tuple(far[1])) == pytest.approx(5 / math.cos(b30))
     # ... or an end point inside the cone
     assert _seg1(o, 0.0, b30, (10.0, 2.0), (10.0, 50.0)) == pytest.approx(math.hypot(10, 2))

@@ -5,7 +5,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from fuzzynav.motion import PolylineMotion, register_motion
+from fuzzynav.motion import PolylineMotion
 from fuzzynav.scenario import MovingObstacleSpec
 
 
@@ -48,8 +48,3 @@ def test_several_obstacles_vectorised_equals_one_by_one():
     for t in np.linspace(0, 40, 77):
         sep = [PolylineMotion.from_specs([s], 4.0).positions(t)[0] for s in specs]
         np.testing.assert_allclose(both.positions(t), sep, atol=1e-12)
-
-
-def test_registry_refuses_duplicates():
-    with pytest.raises(ValueError, match="already registered"):
-        register_motion("polyline", PolylineMotion.from_specs)

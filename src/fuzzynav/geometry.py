@@ -37,7 +37,6 @@ __all__ = [
     "cone_disk_distance",
     "cone_segment_distance",
     "point_segment_distance",
-    "unit",
     "wrap_deg",
     "wrap_rad",
 ]
@@ -99,29 +98,6 @@ def wrap_rad(a: ArrayLike) -> FloatArray:
     w = np.where(w >= np.pi, w - 2.0 * np.pi, w)
     w = np.where((x >= -np.pi) & (x < np.pi), x, w)
     return w[()]
-
-
-def unit(angle: ArrayLike) -> FloatArray:
-    """Unit vectors of the given directions.
-
-    Parameters
-    ----------
-    angle : array_like, shape (...)
-        Directions [rad, counter-clockwise from +x].
-
-    Returns
-    -------
-    ndarray, shape (..., 2)
-        ``(cos angle, sin angle)``.
-
-    Examples
-    --------
-    >>> unit([0.0, np.pi / 2]).round(12)
-    array([[1., 0.],
-           [0., 1.]])
-    """
-    a = np.asarray(angle, dtype=np.float64)
-    return np.stack((fm.np_cos(a), fm.np_sin(a)), axis=-1)
 
 
 def point_segment_distance(points: ArrayLike, a: ArrayLike, b: ArrayLike) -> FloatArray:

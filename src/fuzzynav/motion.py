@@ -1,4 +1,4 @@
-"""Motion of moving obstacles (SPEC §8), behind a small registry.
+"""Motion of moving obstacles (SPEC §8): obstacles travelling closed polylines.
 
 A motion model is built once from the obstacle specs and is then a pure
 function of time: ``positions(t) -> (M, 2)`` [units, world frame]. Moving
@@ -7,7 +7,7 @@ obstacles ignore everything (they do not avoid robots).
 
 from __future__ import annotations
 
-from collections.abc import Callable, Sequence
+from collections.abc import Sequence
 from dataclasses import dataclass
 
 import numpy as np
@@ -109,22 +109,3 @@ class PolylineMotion:
             n = int(np.isfinite(self.durations[i]).sum())
             out.append(np.vstack([self.starts[i, :n], self.starts[i, :1]]))
         return out
-
-
-MotionFactory = Callable[[Sequence[MovingObstacleSpec], float], PolylineMotion]
-_MOTIONS: dict[str, MotionFactory] = {}
-
-
-def register_motion(name: str, factory: MotionFactory) -> None:
-    """Register a motion model under the name used in YAML; duplicates are refused."""
-    if name in _MOTIONS:
-        raise ValueError(f"motion model {name!r} is already registered")
-    _MOTIONS[name] = factory
-
-
-def motion_model(name: str) -> MotionFactory:
-    """The registered motion factory called ``name``."""
-    return _MOTIONS[name]
-
-
-register_motion("polyline", PolylineMotion.from_specs)
