@@ -1,8 +1,14 @@
 """The result of a run: stacked per-tick, per-robot arrays and the run's events.
 
-Row ``k`` of every per-tick array describes time ``t[k] = k * dt``: the state at
-that instant, what the robot sensed then, and the command it applied over
-``[t[k], t[k] + dt)``. The last row is the final state (its command is zero).
+Row ``j`` of every per-tick array describes one tick, at time ``t[j]`` [s]: the state
+at that instant, what the robot sensed then, and the command it applied over
+``[t[j], t[j] + dt)``. The last row is the final state (its command is zero). By
+default every tick is logged, so ``t[j] = j * dt``; a run logged with
+``log_every = k > 1`` (:func:`fuzzynav.simulate.run`) holds the ticks ``0, k, 2k, ...``
+and the final one, and an outcomes-only log (``log_every = 0``) the first and the final
+tick. Row ``j`` is therefore tick ``round(t[j] / dt)``, not tick ``j``: look rows up
+by time (:func:`fuzzynav.metrics.row_ticks`). Events are detected at every tick whatever
+the log level.
 """
 
 from __future__ import annotations
@@ -63,15 +69,22 @@ class Event:
     other_kind: str = ""
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, eq=False, repr=False)
 class Trajectory:
     """Everything a run produced.
 
     Shapes use T = number of logged rows, N = robots, M = moving obstacles.
 
+    Two trajectories are equal (``==``) when every field is: the scenario, config,
+    seed, names and events, and every array exactly, element for element, with the
+    same shape and dtype (NaN equals NaN, so a log equals a bit-identical copy of
+    itself). ``controller_seconds``, a measurement, is not compared. A trajectory is
+    not hashable (it holds arrays). Its repr is a one-line summary.
+
     Attributes
     ----------
-    t : (T,) [s]
+    t : (T,) time of each logged row [s]; tick ``round(t[j] / dt)`` (see the module
+        docstring: not ``j * dt`` when the log is subsampled)
     pose : (T, N, 3) true axle-centre pose [x, y units; theta rad, world frame]
     odom : (T, N, 3) the robot's dead-reckoning estimate of ``pose``
     wheels : (T, N, 2) applied wheel speeds [v_L, v_R, units/s]
@@ -114,6 +127,52 @@ class Trajectory:
     clearance: NDArray[np.float64]
     events: tuple[Event, ...] = field(default=())
     controller_seconds: float = field(default=float("nan"), compare=False)
+
+    __hash__ = None  # type: ignore[assignment]
+
+    def __eq__(self, other: object) -> bool:
+        if other is self:
+            return True
+        if not isinstance(other, Trajectory):
+            return NotImplemented
+        if (
+            self.scenario != other.scenario
+            or self.config != other.config
+            or self.seed != other.seed
+            or self.robot_names != other.robot_names
+            or self.obstacle_names != other.obstacle_names
+            or self.events != other.events
+        ):
+            return False
+        for name in ARRAY_FIELDS:
+            a, b = np.asarray(getattr(self, name)), np.asarray(getattr(other, name))
+            if a.dtype != b.dtype or not np.array_equal(a, b, equal_nan=a.dtype.kind in "fc"):
+                return False
+        return True
+
+    def __repr__(self) -> str:
+        """One line: scenario name, robots, rows, duration, seed and outcome."""
+        duration = float(self.t[-1]) if len(self.t) else 0.0
+        return (
+            f"Trajectory(scenario={self.scenario.name!r}, robots={self.n_robots}, "
+            f"rows={len(self.t)}, duration={duration:g} s, seed={self.seed}, "
+            f"outcome={self.outcome()!r})"
+        )
+
+    def outcome(self) -> str:
+        """How the robots ended, e.g. ``"2 arrived, 1 collided"`` (SPEC §10 outcomes).
+
+        A robot with a collision event ``collided``; else one with an arrival
+        ``arrived``; else it ``timed out``. Counts in that order, zero counts left out.
+        """
+        collided = {e.robot for e in self.events if e.kind == "collision"}
+        arrived = {e.robot for e in self.events if e.kind == "arrived"} - collided
+        counts = (
+            (len(arrived), "arrived"),
+            (len(collided), "collided"),
+            (self.n_robots - len(arrived) - len(collided), "timed out"),
+        )
+        return ", ".join(f"{n} {what}" for n, what in counts if n) or "no robots"
 
     @property
     def n_robots(self) -> int:
