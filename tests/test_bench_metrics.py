@@ -26,15 +26,18 @@ from fuzzynav.metrics import (
     DANGER_DISTANCE,
     ROBOT_METRICS,
     RUN_METRICS,
+    decision_time_us,
     decisions_made,
     robot_metrics,
+    row_ticks,
     run_metrics,
+    smoothness,
     summarize,
     time_limit_for,
 )
 from fuzzynav.scenario import Scenario
 from fuzzynav.simulate import run
-from fuzzynav.trajectory import Event
+from fuzzynav.trajectory import ARRIVED, OA, OA_SPECIAL, TO, Event, Trajectory
 
 DT = Fraction(1, 10)
 V_MAX = Fraction(4)
@@ -414,3 +417,121 @@ def test_event_helper_only_counts_the_first_stop():
     later = Event(7.0, "R1", "collision", "X", "static")
     (m,) = robot_metrics(dataclasses.replace(traj, events=(*traj.events, later)))
     assert m["success"] == 1 and m["collision"] == 0
+
+
+# --------------------------------------------------------------------------- subsampled logs
+#
+# A hand-made log whose rows are the ticks 0, 4, 10, 15 and 17 (uneven on purpose, as
+# log_every = k gives 0, k, 2k, ... and the final tick): every metric has a closed form
+# in which row j stands for the ticks from its own up to the next row's.
+
+HAND_TICKS = [0, 4, 10, 15, 17]
+
+
+def hand_log() -> Trajectory:
+    """R1 (start (0, 0), target (6, 0)) arrives at tick 13 (t = 1.3 s), after the row at
+    tick 10 and before the row at tick 15; R2 stands still and times out at the end."""
+    cfg = Config()
+    s = scenario(
+        [
+            {"name": "R1", "start": (0, 0), "target": (6, 0)},
+            {"name": "R2", "start": (0, 50), "target": (50, 50)},
+        ],
+        time_limit=1.7,
+    )
+    t_rows = len(HAND_TICKS)
+    pose = np.zeros((t_rows, 2, 3))
+    pose[:, 0, 0] = [0.0, 1.6, 4.0, 5.2, 5.2]  # R1 stops at its arrival (x = 5.2)
+    pose[:, 1, :2] = (0.0, 50.0)
+    wheels = np.zeros((t_rows, 2, 2))
+    wheels[:, 0] = [[0, 0], [1, 3], [4, 4], [0, 0], [0, 0]]  # v = 0, 2, 4; omega = 0, 1/4, 0
+    clearance = np.array([[10.0, 20.0], [4.0, 20.0], [6.0, 20.0], [3.0, 2.0], [3.0, 20.0]])
+    branch = np.array([[OA, TO], [TO, OA], [OA_SPECIAL, TO], [ARRIVED, TO], [ARRIVED, TO]])
+    zeros = np.zeros((t_rows, 2))
+    return Trajectory(
+        scenario=s,
+        config=cfg,
+        seed=0,
+        robot_names=("R1", "R2"),
+        obstacle_names=(),
+        t=np.array(HAND_TICKS) * cfg.dt,
+        pose=pose,
+        odom=pose.copy(),
+        wheels=wheels,
+        command=wheels / cfg.robot.v_max,
+        readings=np.full((t_rows, 2, 16), cfg.sensors.range),
+        R=np.full((t_rows, 2), np.inf),
+        Phi=zeros,
+        phi=np.full((t_rows, 2), np.nan),
+        Psi=zeros,
+        D=zeros,
+        branch=branch.astype(np.int8),
+        special=np.zeros((t_rows, 2), np.int8),
+        obstacles=np.zeros((t_rows, 0, 2)),
+        clearance=clearance,
+        events=(Event(round(13 * cfg.dt, 9), "R1", "arrived"),),
+        controller_seconds=0.003,
+    )
+
+
+def test_row_ticks_of_a_hand_made_log():
+    np.testing.assert_array_equal(row_ticks(hand_log()), HAND_TICKS)
+
+
+def test_decisions_made_counts_ticks_not_rows():
+    # R1 active at ticks 0..12, R2 at 0..16 (not the final tick 17): 13 + 17. Counting
+    # rows as ticks gave min(13, 4) + 4 = 8.
+    assert decisions_made(hand_log()) == 13 + 17
+    assert decision_time_us(hand_log()) == pytest.approx(0.003 / 30 * 1e6)
+
+
+def test_smoothness_uses_the_real_time_between_rows():
+    wheels = np.array([[0.0, 0.0], [1.0, 3.0], [4.0, 4.0]])  # v = 0, 2, 4; omega = 0, 1/4, 0
+    # ticks 0, 4, 10: |dv| = 2 over 0.4 s and 2 over 0.6 s; total variation 4 over 1.0 s
+    accel, angular = smoothness(wheels, 8.0, 0.1, ticks=[0, 4, 10])
+    assert accel == pytest.approx(4.0 / 1.0, rel=1e-12)
+    assert angular == pytest.approx(0.5 / 1.0, rel=1e-12)
+    # consecutive ticks (the default): the same changes over 0.1 s each
+    assert smoothness(wheels, 8.0, 0.1) == pytest.approx((20.0, 2.5), rel=1e-12)
+    assert smoothness(wheels[:1], 8.0, 0.1, ticks=[3]) == (None, None)
+    with pytest.raises(ValueError, match="ticks"):
+        smoothness(wheels, 8.0, 0.1, ticks=[0, 4, 4])
+
+
+def test_robot_metrics_of_a_hand_made_subsampled_log():
+    r1, r2 = robot_metrics(hand_log())
+    assert (r1["success"], r1["collision"], r1["timeout"]) == (1, 0, 0)
+    assert r1["time_to_goal"] == pytest.approx(1.3)
+    assert r1["extra_time"] == pytest.approx(1.3 - 5.0 / 4.0)
+    # path: chords up to the first row at or after the arrival (tick 15), where R1 stands
+    assert r1["path_length"] == pytest.approx(5.2)
+    assert r1["spl"] == pytest.approx(5.0 / 5.2)
+    # window ticks 0..13: rows at ticks 0, 4, 10 (clearances 10, 4, 6), not the 3 at 15
+    assert r1["min_clearance"] == pytest.approx(4.0)
+    # active ticks 0..12: row 4 (clearance 4 < 5) stands for ticks 4..9: 6 of 13
+    assert r1["danger_fraction"] == pytest.approx(6 / 13)
+    # rows at ticks 0, 4, 10 (< 13): v 0 -> 2 -> 4 over 1.0 s, omega 0 -> 1/4 -> 0
+    assert r1["mean_abs_accel"] == pytest.approx(4.0)
+    assert r1["mean_abs_angular_accel"] == pytest.approx(0.5)
+    assert r1["decision_time_us"] == pytest.approx(100.0)
+
+    assert (r2["success"], r2["timeout"], r2["path_length"]) == (0, 1, 0.0)
+    assert r2["time_limit"] == pytest.approx(37.5)  # judged up to the end, tick 17
+    assert r2["min_clearance"] == pytest.approx(2.0)
+    assert r2["danger_fraction"] == pytest.approx(2 / 17)  # row 15 stands for ticks 15, 16
+    assert r2["mean_abs_accel"] == 0.0
+
+    run_row = run_metrics(hand_log())
+    assert run_row["ticks"] == 17 and run_row["sim_time"] == pytest.approx(1.7)
+    assert run_row["decision_time_us"] == pytest.approx(100.0)
+
+
+def test_summarize_oa_fractions_weigh_rows_by_their_ticks():
+    r1, r2 = summarize(hand_log())["robots"]
+    # R1 active ticks 0..12: OA row 0 (ticks 0..3), TO row 4 (4..9), OA+special row 10
+    # (10..12): OA or OA+special 4 + 3 of 13, OA+special 3 of 13
+    assert r1["oa_fraction"] == pytest.approx(7 / 13)
+    assert r1["special_fraction"] == pytest.approx(3 / 13)
+    # R2 active ticks 0..16: OA row 4 stands for ticks 4..9
+    assert r2["oa_fraction"] == pytest.approx(6 / 17)
+    assert r1["outcome"] == "arrived" and r2["outcome"] == "timed_out"

@@ -5,7 +5,14 @@
 benchmark metrics of issue 4 (success, collisions by kind, timeout, SPL, extra time,
 danger fraction, smoothness, decision time), whose names and SQLite types are
 :data:`ROBOT_METRICS` and :data:`RUN_METRICS`; ``docs/metrics.md`` defines each one.
-No plotting, no file I/O.
+
+Rows and ticks: a log need not hold every tick (``simulate.run(..., log_every=k)``), so
+every function here finds rows by their time ``traj.t`` (:func:`row_ticks`), never by
+assuming that row ``j`` is tick ``j``. Outcomes, times, time limits and decision counts come
+from the events and are exact at every log level; what is computed from logged rows
+(path length, clearance, danger fraction, smoothness, OA fractions) is exact for a full
+log and an approximation of a subsampled one (``docs/metrics.md`` says which way each
+one errs). No plotting, no file I/O.
 """
 
 from __future__ import annotations
@@ -14,6 +21,7 @@ import math
 from typing import TYPE_CHECKING, Any
 
 import numpy as np
+from numpy.typing import ArrayLike, NDArray
 
 from fuzzynav.kinematics import body_velocity
 from fuzzynav.trajectory import OA, OA_SPECIAL
@@ -38,8 +46,49 @@ def time_limit_for(straight_line: np.ndarray | float, v_max: float) -> np.ndarra
     return np.maximum(TIMEOUT_FLOOR, TIMEOUT_FACTOR * d / v_max)
 
 
+def row_ticks(traj: Trajectory) -> NDArray[np.int64]:
+    """Tick index of each logged row, (T,) increasing: row ``j`` holds tick ``t[j] / dt``.
+
+    ``0, 1, 2, ...`` for a full log; ``0, k, 2k, ..., last`` for ``log_every = k``;
+    ``0, last`` for an outcomes-only log.
+    """
+    return np.rint(np.asarray(traj.t, dtype=float) / traj.dt).astype(np.int64)
+
+
+def _tick_of(time: float, dt: float) -> int:
+    """Tick index of an event time [s] (events happen on ticks: ``time = k dt``)."""
+    return round(time / dt)
+
+
+def _stop_ticks(traj: Trajectory, ticks: NDArray[np.int64]) -> list[int]:
+    """Each robot's last tick + 1 of activity: its first arrival or collision tick, else
+    the last tick of the run (a robot is active at ticks ``0 .. stop - 1``)."""
+    last = int(ticks[-1])
+    first = _first_events(traj)
+    out = []
+    for name in traj.robot_names:
+        e = first.get(name)
+        out.append(min(_tick_of(e.time, traj.dt), last) if e is not None else last)
+    return out
+
+
+def _tick_weights(ticks: NDArray[np.int64], stop: int) -> NDArray[np.int64]:
+    """How many of the ticks ``0 .. stop - 1`` each row stands for, (T,).
+
+    Row ``j`` stands for ticks ``ticks[j] .. ticks[j + 1] - 1`` (those it was logged at
+    or after, before the next row), cut at ``stop``; rows at or after ``stop`` get 0.
+    The weights sum to ``stop``.
+    """
+    nxt = np.minimum(np.append(ticks[1:], ticks[-1]), stop)
+    return np.maximum(nxt - ticks, 0)
+
+
 def path_lengths(traj: Trajectory) -> np.ndarray:
-    """Length of each robot's true path [units], shape (N,)."""
+    """Length of each robot's true path [units], shape (N,).
+
+    The sum of the straight chords between logged poses: exact for a full log (the
+    robots' per-tick motion is short), a lower bound for a subsampled one.
+    """
     steps = np.diff(traj.pose[:, :, :2], axis=0)
     return np.hypot(steps[..., 0], steps[..., 1]).sum(axis=0)
 
@@ -58,7 +107,8 @@ def summarize(traj: Trajectory) -> dict[str, Any]:
     (path length / straight-line distance), ``min_clearance`` [units] (true
     surface distance to any other body over the run; negative = overlap),
     ``oa_fraction`` (fraction of the robot's active ticks spent in OA or
-    OA+special), ``special_fraction``, ``max_odometry_error`` [units].
+    OA+special; in a subsampled log each row counts for the ticks up to the next row),
+    ``special_fraction``, ``max_odometry_error`` [units].
     The run is ``success`` when every robot arrived with no collision.
     """
     arrivals = {e.robot: e for e in traj.events if e.kind == "arrived"}
@@ -67,6 +117,8 @@ def summarize(traj: Trajectory) -> dict[str, Any]:
         if e.kind == "collision":
             collisions.setdefault(e.robot, e)
     lengths = path_lengths(traj)
+    ticks = row_ticks(traj)
+    stops = _stop_ticks(traj, ticks)
     robots = []
     for i, spec in enumerate(traj.scenario.robots):
         name = spec.name
@@ -79,10 +131,12 @@ def summarize(traj: Trajectory) -> dict[str, Any]:
             outcome = "arrived"
         else:
             outcome = "timed_out"
-        active_rows = traj.branch[:-1, i] <= OA_SPECIAL if traj.t.size > 1 else np.zeros(0, bool)
-        n_active = int(active_rows.sum())
-        in_oa = np.isin(traj.branch[:-1, i], (OA, OA_SPECIAL))
-        in_special = traj.branch[:-1, i] == OA_SPECIAL
+        # each row but the final state counts for the active ticks it stands for
+        weight = _tick_weights(ticks, stops[i])[:-1]
+        branch = traj.branch[:-1, i]
+        n_active = int(weight[branch <= OA_SPECIAL].sum())
+        n_oa = int(weight[np.isin(branch, (OA, OA_SPECIAL))].sum())
+        n_special = int(weight[branch == OA_SPECIAL].sum())
         odo_err = np.hypot(*(traj.pose[:, i, :2] - traj.odom[:, i, :2]).T)
         robots.append(
             {
@@ -96,8 +150,8 @@ def summarize(traj: Trajectory) -> dict[str, Any]:
                 "straight_line": straight,
                 "path_ratio": float(lengths[i] / straight) if straight > 0 else None,
                 "min_clearance": _finite_or_none(traj.clearance[:, i].min()),
-                "oa_fraction": float(in_oa.sum() / n_active) if n_active else 0.0,
-                "special_fraction": float(in_special.sum() / n_active) if n_active else 0.0,
+                "oa_fraction": n_oa / n_active if n_active else 0.0,
+                "special_fraction": n_special / n_active if n_active else 0.0,
                 "max_odometry_error": float(odo_err.max()),
             }
         )
@@ -180,11 +234,6 @@ RUN_METRICS: dict[str, str] = {
 MetricValue = float | int | str | None
 
 
-def _row_of(time: float, dt: float) -> int:
-    """Log row of an event time [s] (row k is the state at ``t[k] = k dt``)."""
-    return round(time / dt)
-
-
 def _first_events(traj: Trajectory) -> dict[str, Event]:
     """Each robot's first arrival or collision: a robot stops at the first of them."""
     first: dict[str, Event] = {}
@@ -197,17 +246,12 @@ def _first_events(traj: Trajectory) -> dict[str, Event]:
 def decisions_made(traj: Trajectory) -> int:
     """Number of robot-decisions in a run: the sum over robots of their active ticks.
 
-    A robot that arrived or collided at row ``k`` was active (its controller output was
-    applied) at rows ``0 .. k - 1``; any other robot at every row but the last, which is
-    the final state and has no decision.
+    A robot that arrived or collided at tick ``k`` (time ``k dt``) was active (its
+    controller output was applied) at ticks ``0 .. k - 1``; any other robot at every tick
+    but the last, which is the final state and has no decision. Counted from the events
+    and the final time, so exact whatever the log level.
     """
-    last = traj.t.size - 1
-    first = _first_events(traj)
-    total = 0
-    for name in traj.robot_names:
-        e = first.get(name)
-        total += min(_row_of(e.time, traj.dt), last) if e is not None else last
-    return total
+    return sum(_stop_ticks(traj, row_ticks(traj)))
 
 
 def decision_time_us(traj: Trajectory) -> float | None:
@@ -225,33 +269,49 @@ def decision_time_us(traj: Trajectory) -> float | None:
 
 
 def smoothness(
-    wheels: np.ndarray, wheel_base: float, dt: float
+    wheels: np.ndarray, wheel_base: float, dt: float, ticks: ArrayLike | None = None
 ) -> tuple[float | None, float | None]:
     """Mean |dv/dt| and mean |d omega/dt| of the body velocity given by wheel speeds.
 
     Parameters
     ----------
-    wheels : (K, 2) wheel speeds [v_L, v_R, units/s] applied over K consecutive ticks
+    wheels : (K, 2) wheel speeds [v_L, v_R, units/s], row ``j`` applied over the tick
+        ``ticks[j]``
     wheel_base : wheel separation L [units]
     dt : tick [s]
+    ticks : (K,) increasing tick indices of the rows; default ``0, 1, ..., K - 1``
+        (consecutive ticks, a full log)
 
     Returns
     -------
-    mean_abs_accel : mean over the K - 1 tick-to-tick changes of |v_{k+1} - v_k| / dt
-        [units/s^2], v = (v_L + v_R) / 2; None when K < 2
+    mean_abs_accel : time-weighted mean over the K - 1 intervals between rows of
+        |v_{j+1} - v_j| / ((ticks[j+1] - ticks[j]) dt) [units/s^2], v = (v_L + v_R) / 2,
+        that is ``sum |v_{j+1} - v_j| / ((ticks[-1] - ticks[0]) dt)``; None when K < 2.
+        For rows k ticks apart it is a lower bound of the per-tick value (changes that
+        cancel within an interval are not seen).
     mean_abs_angular_accel : the same for omega = (v_R - v_L) / L [rad/s^2]
 
     Examples
     --------
     >>> smoothness(np.array([[0.0, 0.0], [1.0, 1.0], [1.0, 1.0]]), 8.0, 0.1)
     (5.0, 0.0)
+    >>> smoothness(np.array([[0.0, 0.0], [1.0, 1.0], [1.0, 1.0]]), 8.0, 0.1, ticks=[0, 5, 8])
+    (1.25, 0.0)
     """
     if wheels.shape[0] < 2:
         return None, None
+    if ticks is None:
+        steps = np.ones(wheels.shape[0] - 1, dtype=np.int64)
+    else:
+        steps = np.diff(np.asarray(ticks, dtype=np.int64))
+        if steps.shape != (wheels.shape[0] - 1,) or np.any(steps <= 0):
+            raise ValueError("ticks must be K increasing tick indices, one per row of wheels")
     v, omega = body_velocity(wheels, wheel_base)
-    accel = np.abs(np.diff(v)) / dt
-    angular = np.abs(np.diff(omega)) / dt
-    return float(accel.mean()), float(angular.mean())
+    # the rate of each interval, weighted by its length (all weights 1 for a full log)
+    accel = np.abs(np.diff(v)) / (steps * dt)
+    angular = np.abs(np.diff(omega)) / (steps * dt)
+    span = steps.sum()
+    return float((accel * steps).sum() / span), float((angular * steps).sum() / span)
 
 
 def robot_metrics(traj: Trajectory) -> list[dict[str, MetricValue]]:
@@ -261,7 +321,9 @@ def robot_metrics(traj: Trajectory) -> list[dict[str, MetricValue]]:
     if neither happened by then, up to its deadline ``min(time_limit_for(straight_line,
     v_max), end of the run)``; events after the deadline do not count. Exactly one of
     ``success``, ``collision`` and ``timeout`` is 1. Lengths in units, times in seconds,
-    positions in the world frame.
+    positions in the world frame. Rows are found by their time, so a subsampled log
+    (``log_every > 1``) gives the same outcomes and times, and approximations of the
+    metrics computed from rows (``docs/metrics.md``).
 
     Parameters
     ----------
@@ -275,7 +337,9 @@ def robot_metrics(traj: Trajectory) -> list[dict[str, MetricValue]]:
         (e.g. ``time_to_goal`` of a robot that did not succeed).
     """
     dt = traj.dt
-    last = traj.t.size - 1
+    ticks = row_ticks(traj)
+    last = int(ticks[-1])
+    n_rows = ticks.size
     v_max = traj.config.robot.v_max
     tolerance = traj.config.navigator.goal_tolerance
     wheel_base = traj.config.robot.wheel_base
@@ -289,19 +353,29 @@ def robot_metrics(traj: Trajectory) -> list[dict[str, MetricValue]]:
         event = first.get(spec.name)
         if event is not None and event.time > limit + 1e-9:
             event = None  # it came after the robot's deadline: the robot timed out first
+        # the robot's window is ticks 0 .. end (end: its stop, or its deadline)
         if event is not None:
-            end_row = min(_row_of(event.time, dt), last)
+            end = min(_tick_of(event.time, dt), last)
         else:
-            end_row = min(math.floor(limit / dt + 1e-9), last)
+            end = min(math.floor(limit / dt + 1e-9), last)
+        n_upto = int(np.searchsorted(ticks, end, side="right"))  # rows at ticks <= end
+        n_before = int(np.searchsorted(ticks, end, side="left"))  # rows at ticks < end
+        # a stopped robot does not move again, so the first row at or after its stop
+        # holds its pose at the stop; a timed-out robot's path ends at its last row
+        path_end = min(n_before, n_rows - 1) if event is not None else n_upto - 1
         arrived = event is not None and event.kind == "arrived"
         collided = event is not None and event.kind == "collision"
         kind = COLLISION_CLASSES.get(event.other_kind, "static") if collided else ""
 
-        steps = np.diff(traj.pose[: end_row + 1, i, :2], axis=0)
+        steps = np.diff(traj.pose[: path_end + 1, i, :2], axis=0)
         path = float(np.hypot(steps[:, 0], steps[:, 1]).sum())
-        min_clear = float(traj.clearance[: end_row + 1, i].min())
-        in_danger = traj.clearance[:end_row, i] < DANGER_DISTANCE
-        accel, angular = smoothness(traj.wheels[:end_row, i], wheel_base, dt)
+        min_clear = float(traj.clearance[:n_upto, i].min())
+        # the active ticks 0 .. end - 1, each row standing for the ticks up to the next
+        weight = _tick_weights(ticks, end)
+        danger_ticks = int(weight[traj.clearance[:, i] < DANGER_DISTANCE].sum())
+        accel, angular = smoothness(
+            traj.wheels[:n_before, i], wheel_base, dt, ticks=ticks[:n_before]
+        )
         time_to_goal = float(event.time) if arrived and event is not None else None
         straight_time = shortest / v_max
         if arrived:
@@ -329,7 +403,7 @@ def robot_metrics(traj: Trajectory) -> list[dict[str, MetricValue]]:
                 "path_ratio": path / shortest if arrived and shortest > 0 else None,
                 "spl": spl,
                 "min_clearance": min_clear if math.isfinite(min_clear) else None,
-                "danger_fraction": float(in_danger.mean()) if end_row > 0 else None,
+                "danger_fraction": danger_ticks / end if end > 0 else None,
                 "mean_abs_accel": accel,
                 "mean_abs_angular_accel": angular,
                 "decision_time_us": per_decision,
@@ -384,5 +458,5 @@ def run_metrics(
         "danger_fraction": _mean([r["danger_fraction"] for r in rows]),
         "decision_time_us": decision_time_us(traj),
         "sim_time": float(traj.t[-1]),
-        "ticks": int(traj.t.size - 1),
+        "ticks": int(row_ticks(traj)[-1]),
     }
