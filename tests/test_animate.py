@@ -412,3 +412,44 @@ assert "matplotlib.pyplot" not in sys.modules, "pyplot imported"
     res = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True)
     assert res.returncode == 0, res.stderr
     assert (tmp_path / "a.gif").stat().st_size > 0
+
+
+def _legend_texts(art) -> list[str]:
+    return [t.get_text() for t in art.legend.get_texts() if t.get_text().strip()]
+
+
+def test_legend_names_polygons_and_walls_when_the_scenario_has_them():
+    from matplotlib.patches import Polygon as PolygonPatch
+
+    s = Scenario(
+        name="bodies",
+        time_limit=1.0,
+        arena={"width": 60, "height": 40},
+        robots=[{"name": "R1", "start": (5, 30), "target": (55, 30)}],
+        static_obstacles=[{"name": "S1", "center": (50, 12), "radius": 3}],
+        polygon_obstacles=[{"name": "P1", "vertices": [(20, 5), (40, 5), (40, 10), (20, 10)]}],
+        walls=[{"name": "W1", "a": (8, 2), "b": (8, 12)}],
+    )
+    art = draw_frame(run(s), 0.0)
+    texts = _legend_texts(art)
+    for name in ("static obstacle", "polygon obstacle", "wall"):
+        assert texts.count(name) == 1, (name, texts)
+    # each entry looks like what the frame draws: the polygon's fill, the wall's line
+    labels = [t.get_text() for t in art.legend.get_texts()]
+    handles = dict(zip(labels, art.legend.legend_handles, strict=True))
+    square = np.array(s.polygon_obstacles[0].vertices, dtype=float)
+    (drawn,) = [
+        p
+        for p in art.ax.patches
+        if isinstance(p, PolygonPatch) and np.array_equal(p.get_xy()[:4], square)
+    ]
+    assert to_rgba(handles["polygon obstacle"].get_facecolor()) == to_rgba(drawn.get_facecolor())
+    (wall,) = [ln for ln in art.ax.lines if list(ln.get_xdata()) == [8, 8]]
+    assert to_rgb(handles["wall"].get_color()) == to_rgb(wall.get_color())
+    assert handles["wall"].get_linewidth() == wall.get_linewidth()
+
+
+def test_legend_leaves_out_bodies_the_scenario_lacks(traj):
+    texts = _legend_texts(draw_frame(traj, 0.0))  # the crossing: a moving obstacle only
+    assert "moving obstacle" in texts
+    assert not {"static obstacle", "polygon obstacle", "wall"} & set(texts)

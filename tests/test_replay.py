@@ -48,6 +48,23 @@ def short_scenario(name: str = "replay-short") -> Scenario:
     )
 
 
+#: An L-shaped (concave) polygon obstacle: a bar along the floor and an arm up its left end.
+L_SHAPE = [(20, 5), (40, 5), (40, 10), (26, 10), (26, 20), (20, 20)]
+
+
+def polygon_scenario() -> Scenario:
+    """One robot along y = 30; a concave polygon, a static disk, a wall and arena walls."""
+    return Scenario(
+        name="replay-polygon",
+        time_limit=30,
+        arena={"width": 60, "height": 40, "walls": True},
+        robots=[{"name": "A", "start": (5, 30), "target": (55, 30)}],
+        static_obstacles=[{"name": "S1", "center": (50, 12), "radius": 3}],
+        polygon_obstacles=[{"name": "P1", "vertices": L_SHAPE}],
+        walls=[{"name": "W1", "a": (8, 2), "b": (8, 12)}],
+    )
+
+
 @pytest.fixture(scope="module")
 def traj() -> Trajectory:
     return run(short_scenario())
@@ -275,3 +292,14 @@ def test_replay_does_not_load_matplotlib():
     code = "import sys, fuzzynav.replay; print('matplotlib' in sys.modules)"
     res = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
     assert res.stdout.strip() == "False"
+
+
+def test_polygons_are_sent_as_polygons_not_as_wall_lines():
+    """The page fills polygons: it gets their vertices, and their edges are not walls."""
+    traj = run(polygon_scenario())
+    scene = decode_replay(replay_html(traj)).meta["scene"]
+    assert scene["polygon_obstacles"] == [{"name": "P1", "vertices": [list(v) for v in L_SHAPE]}]
+    walls = [w["name"] for w in scene["walls"]]
+    assert walls == ["W1", "arena-south", "arena-east", "arena-north", "arena-west"]
+    # the simulator still senses and collides with every polygon edge
+    assert sum(w.name == "P1" for w in traj.scenario.all_walls()) == len(L_SHAPE)

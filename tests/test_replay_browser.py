@@ -21,7 +21,10 @@ from typing import Any
 
 import numpy as np
 import pytest
-from test_replay import short_scenario  # the same short run as the pure-Python tests
+from test_replay import (  # the same short runs as the pure-Python tests
+    polygon_scenario,
+    short_scenario,
+)
 
 from fuzzynav.io import load_scenario
 from fuzzynav.kinematics import body_center
@@ -358,3 +361,57 @@ def test_paper_scenario_pages_in_the_browser(browser: Any, tmp_path: Path, name:
         p.hook("play()")
         p.page.wait_for_function(f"() => window.fuzzynavReplay.tick() > {k}", timeout=5000)
         p.hook("pause()")
+
+
+def _pixels(p: Page, points: list[tuple[float, float]]) -> list[list[int]]:
+    """RGBA of the view canvas at each world point (x, y) [units], from one readback
+    (several ``getImageData`` calls make Chromium warn)."""
+    return p.js(
+        """(points) => {
+            const c = document.getElementById('view');
+            const r = c.getBoundingClientRect();
+            const img = c.getContext('2d').getImageData(0, 0, c.width, c.height).data;
+            return points.map(([x, y]) => {
+                const [px, py] = window.fuzzynavReplay.worldToScreen(x, y);
+                const i = Math.floor((px - r.left) * c.width / r.width);
+                const j = Math.floor((py - r.top) * c.height / r.height);
+                return Array.from(img.slice(4 * (j * c.width + i), 4 * (j * c.width + i) + 4));
+            });
+        }""",
+        points,
+    )
+
+
+def test_polygons_are_filled_like_disks(browser: Any, tmp_path: Path):
+    """Inside the L-shaped polygon the canvas has the disks' fill; in its notch it does not."""
+    path = tmp_path / "polygon.html"
+    write_replay(run(polygon_scenario()), path)
+    inside = [(23.3, 16.7), (36.7, 7.3), (21.1, 6.1)]  # the arm, the bar, a corner
+    with _open(browser, path) as p:
+        p.load()
+        # inside S1 (radius 3) clear of its name; in the notch of the L (outside it)
+        disk, ground, *polygon = _pixels(p, [(50.3, 13.7), (33.3, 16.7), *inside])
+        assert disk != ground
+        assert polygon == [disk] * len(inside)
+        legend = p.page.locator("#legend").inner_text()
+        assert "polygon" in legend and "wall" in legend
+        assert "polygon" in p.page.locator("#run-info").inner_text()
+
+
+def test_legend_names_only_the_bodies_the_scene_has(page: Page):
+    page.load()  # the short run: a wall and no polygon
+    legend = page.page.locator("#legend").inner_text()
+    assert "wall" in legend and "polygon" not in legend
+
+
+def test_a_subsampled_log_is_labelled_with_its_ticks(browser: Any, tmp_path: Path):
+    """A run logged every 5th tick: row j is tick 5 j, and the label says so."""
+    sub = run(short_scenario(), log_every=5)
+    path = tmp_path / "every5.html"
+    write_replay(sub, path)
+    with _open(browser, path) as p:
+        p.load()
+        last = round(sub.t[-1] / sub.dt)
+        assert p.hook("setTick(12)") == 12
+        assert p.page.locator("#tick-label").inner_text() == f"tick 60 / {last}"
+        assert p.page.locator("#clock").inner_text() == "t = 6.0 s"

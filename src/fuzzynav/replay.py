@@ -23,9 +23,10 @@ rounded to the shown digits. Non-finite values of non-delta fields use reserved
 codes (``NaN`` = type minimum, ``-inf`` = minimum + 1, ``+inf`` = maximum). A
 field whose codes do not fit ``int32`` is stored unquantised as ``float64``.
 
-Row ``k`` of the log covers ``[t[k], t[k] + dt)`` (see :mod:`fuzzynav.trajectory`);
-the page shows row ``k`` while its clock is in that interval, and draws wheel
-speeds as post-steps.
+Row ``k`` of the log covers ``[t[k], t[k + 1])`` (``t[k] + dt`` for the last row; see
+:mod:`fuzzynav.trajectory`: a log may hold only every k-th tick); the page shows row
+``k`` while its clock is in that interval, labels it with its tick ``t[k] / dt``, and
+draws wheel speeds as post-steps.
 
 Examples
 --------
@@ -242,7 +243,16 @@ def _scene_meta(traj: Trajectory) -> dict[str, Any]:
             }
             for o in sc.moving_obstacles
         ],
-        "walls": [{"name": w.name, "a": list(w.a), "b": list(w.b)} for w in sc.all_walls()],
+        "polygon_obstacles": [
+            {"name": p.name, "vertices": [list(v) for v in p.vertices]}
+            for p in sc.polygon_obstacles
+        ],
+        # walls and arena sides; the polygons' edges are drawn as the filled polygons
+        "walls": [
+            {"name": w.name, "a": list(w.a), "b": list(w.b)}
+            for w, kind in zip(sc.all_walls(), sc.wall_kinds(), strict=True)
+            if kind == "wall"
+        ],
         "config": {
             "name": cfg.name,
             "dt": cfg.dt,

@@ -449,7 +449,8 @@ def frame_legend_handles(
     """Legend entries of a frame, ordered for a legend of ``ncol`` columns.
 
     The first row holds the branch colours (:data:`BRANCH_COLORS`); the rows below
-    the robots' trails, the target, the obstacles and the beams without echo. The
+    the robots' trails, the target, the obstacles (static disks, polygons, walls and
+    moving obstacles, each only when the scenario has some) and the beams without echo. The
     list is in matplotlib's column-major legend order, padded with blank entries.
     """
     branch: list[Line2D | Patch] = [
@@ -464,9 +465,15 @@ def frame_legend_handles(
         Line2D([], [], ls="none", marker="X", ms=8, mfc="0.6", mec="black", mew=0.6,
                label="target")
     )  # fmt: skip
-    if traj.scenario.static_obstacles:
+    sc = traj.scenario
+    if sc.static_obstacles:
         other.append(Patch(facecolor=STATIC_FACE, edgecolor=STATIC_EDGE, label="static obstacle"))
-    if traj.scenario.moving_obstacles:
+    if sc.polygon_obstacles:
+        other.append(Patch(facecolor=STATIC_FACE, edgecolor=STATIC_EDGE, label="polygon obstacle"))
+    if sc.walls or sc.arena.walls:
+        # the style path_graph (fuzzynav.plot.run) draws the scenario's walls in
+        other.append(Line2D([], [], color="0.15", lw=2.5, label="wall"))
+    if sc.moving_obstacles:
         other.append(Patch(**MOVING_END, label="moving obstacle"))  # type: ignore[arg-type]
         other.append(Line2D([], [], color=MOVING_COLOR, ls="--", lw=1.0, label="… its path"))
     if beams:

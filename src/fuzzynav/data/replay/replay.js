@@ -205,6 +205,7 @@
     sc.static_obstacles.forEach((o) => grow(o.center[0], o.center[1], o.radius));
     sc.moving_obstacles.forEach((o) => o.vertices.forEach((v) => grow(v[0], v[1], o.radius)));
     sc.walls.forEach((w) => { grow(w.a[0], w.a[1], 0); grow(w.b[0], w.b[1], 0); });
+    sc.polygon_obstacles.forEach((p) => p.vertices.forEach((v) => grow(v[0], v[1], 0)));
     return { x0, y0, x1, y1 };
   }
 
@@ -353,6 +354,30 @@
       ctx.strokeStyle = "#64748b";
       ctx.stroke();
       label(o.name, sx(o.center[0]), sy(o.center[1]), { size: 11, color: "#334155", align: "center", halo: false, weight: "600" });
+    }
+  }
+
+  // Polygon obstacles: filled like the static disks (a simple polygon, convex or not),
+  // named at their area centroid.
+  function drawPolygons() {
+    for (const p of M.scene.polygon_obstacles) {
+      const v = p.vertices;
+      ctx.beginPath();
+      v.forEach((q, n) => (n ? ctx.lineTo(sx(q[0]), sy(q[1])) : ctx.moveTo(sx(q[0]), sy(q[1]))));
+      ctx.closePath();
+      ctx.fillStyle = "#cbd5e1";
+      ctx.fill();
+      ctx.lineWidth = 1.2;
+      ctx.lineJoin = "round";
+      ctx.strokeStyle = "#64748b";
+      ctx.stroke();
+      let a = 0, cx = 0, cy = 0;
+      for (let n = 0; n < v.length; n++) {
+        const [x0, y0] = v[n], [x1, y1] = v[(n + 1) % v.length];
+        const c = x0 * y1 - x1 * y0;
+        a += c; cx += (x0 + x1) * c; cy += (y0 + y1) * c;
+      }
+      if (a !== 0) label(p.name, sx(cx / (3 * a)), sy(cy / (3 * a)), { size: 11, color: "#334155", align: "center", halo: false, weight: "600" });
     }
   }
 
@@ -538,6 +563,7 @@
     drawArena();
     drawMovingPaths();
     drawWalls();
+    drawPolygons();
     drawStatic();
     drawTargets();
     drawPaths();
@@ -869,7 +895,8 @@
   function updateDom() {
     $("slider").value = String(S.k);
     $("clock").textContent = `t = ${fmtTime(S.playing ? S.time : F.t.v[S.k])} s`;
-    $("tick-label").textContent = `tick ${rowOf(S.k)} / ${M.n_rows - 1}`;
+    // ticks from the rows' times: a run logged every k-th tick has rows 0, k, 2k, ...
+    $("tick-label").textContent = `tick ${Math.round(F.t.v[S.k] / M.dt)} / ${Math.round(F.t.v[K - 1] / M.dt)}`;
     const play = $("play");
     const want = S.playing ? "pause" : "play";
     if (play.getAttribute("aria-label") !== want) {
@@ -891,7 +918,8 @@
       `seed ${M.seed}`,
       `dt ${M.dt} s`,
       `${N} robot${N === 1 ? "" : "s"}`,
-      `${sc.static_obstacles.length} static, ${sc.moving_obstacles.length} moving obstacles`,
+      `${sc.static_obstacles.length} static, ${sc.moving_obstacles.length} moving obstacles` +
+        (sc.polygon_obstacles.length ? `, ${sc.polygon_obstacles.length} polygon${sc.polygon_obstacles.length === 1 ? "" : "s"}` : ""),
       `${fmtTime(tEnd)} s`,
     ];
     if (M.stride > 1) info.push(`decimated: 1 row in ${M.stride}`);
@@ -908,7 +936,10 @@
     const sep = document.createElement("span");
     sep.className = "sep";
     legend.append(sep);
-    for (const [cls, txt] of [["static", "static"], ["moving", "moving"], ["path", "obstacle path"]]) {
+    const bodies = [["static", "static"], ["moving", "moving"], ["path", "obstacle path"]];
+    if (sc.polygon_obstacles.length) bodies.push(["polygon", "polygon"]);
+    if (sc.walls.length) bodies.push(["wall", "wall"]);
+    for (const [cls, txt] of bodies) {
       const it = document.createElement("span");
       it.className = "item";
       it.innerHTML = `<span class="sw ${cls}"></span>`;
