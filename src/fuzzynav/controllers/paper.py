@@ -10,11 +10,12 @@ kernels -- :func:`_sense_kernel`, :func:`_decide_kernel`, the fuzzy engine's
 :func:`~fuzzynav.fuzzy.fast.infer_rows` for each controller, :func:`_finish_kernel`
 -- some 20 microseconds per tick instead of some 300. The two give bit-identical
 decisions: the kernels repeat numpy's operations in the same order, with numpy's
-semantics (see :mod:`fuzzynav.fuzzy.fast`). Two things stay in numpy between the
-kernels: ``arctan2``, since numpy's differs from the one compiled code calls by an ULP
-on a few percent of inputs on AVX-512 machines; and the calls of ``infer_rows``,
-since numba's disk cache of a kernel is invalidated only by changes to its own file
-(a kernel here calling one of ``fast.py`` could go stale).
+semantics (see :mod:`fuzzynav.fuzzy.fast`), and both engines take their ``sin``,
+``cos``, ``hypot`` and ``arctan2`` from :mod:`fuzzynav.fpmath`, whose bits do not depend
+on the CPU (numpy's ``arctan2`` does: it uses SVML on AVX-512 machines). The calls of
+``infer_rows`` stay in Python between the kernels, since numba's disk cache of a kernel
+is invalidated only by changes to its own file (a kernel here calling one of
+``fast.py`` could go stale).
 """
 
 from __future__ import annotations

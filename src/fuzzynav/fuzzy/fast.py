@@ -22,9 +22,9 @@ the same order, with the same semantics:
 - no ``fastmath`` (so no fused multiply-add and no reassociation) and numpy's error
   model (IEEE division: ``1/0 = inf``, no exception).
 
-``np.arctan2`` is not used here: on AVX-512 machines numpy's differs from libm's (the one
-compiled code calls) by an ULP on a few percent of inputs. ``sin``, ``cos``, ``hypot``
-and ``sqrt`` agree and may be used (see :mod:`fuzzynav.controllers.paper`).
+No transcendental function is used here (the kernels need only ``+ - * /``, ``floor``
+and ``fmod``, which are exact on every CPU); where other kernels need one, they call
+:mod:`fuzzynav.fpmath`, whose results do not depend on the CPU (docs/reproducibility.md).
 
 The definition-dependent data of a :class:`~fuzzynav.fuzzy.inference.CompiledSystem`
 are packed once (:func:`pack`) into two flat arrays, ``real`` (float64) and ``index``
