@@ -23,6 +23,7 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
+from fuzzynav import fpmath as fm
 from fuzzynav.kinematics import body_velocity
 from fuzzynav.trajectory import OA, OA_SPECIAL
 
@@ -90,7 +91,7 @@ def path_lengths(traj: Trajectory) -> np.ndarray:
     robots' per-tick motion is short), a lower bound for a subsampled one.
     """
     steps = np.diff(traj.pose[:, :, :2], axis=0)
-    return np.hypot(steps[..., 0], steps[..., 1]).sum(axis=0)
+    return fm.np_hypot(steps[..., 0], steps[..., 1]).sum(axis=0)
 
 
 def _finite_or_none(x: float) -> float | None:
@@ -137,7 +138,7 @@ def summarize(traj: Trajectory) -> dict[str, Any]:
         n_active = int(weight[branch <= OA_SPECIAL].sum())
         n_oa = int(weight[np.isin(branch, (OA, OA_SPECIAL))].sum())
         n_special = int(weight[branch == OA_SPECIAL].sum())
-        odo_err = np.hypot(*(traj.pose[:, i, :2] - traj.odom[:, i, :2]).T)
+        odo_err = fm.np_hypot(*(traj.pose[:, i, :2] - traj.odom[:, i, :2]).T)
         robots.append(
             {
                 "name": name,
@@ -368,7 +369,7 @@ def robot_metrics(traj: Trajectory) -> list[dict[str, MetricValue]]:
         kind = COLLISION_CLASSES.get(event.other_kind, "static") if collided else ""
 
         steps = np.diff(traj.pose[: path_end + 1, i, :2], axis=0)
-        path = float(np.hypot(steps[:, 0], steps[:, 1]).sum())
+        path = float(fm.np_hypot(steps[:, 0], steps[:, 1]).sum())
         min_clear = float(traj.clearance[:n_upto, i].min())
         # the active ticks 0 .. end - 1, each row standing for the ticks up to the next
         weight = _tick_weights(ticks, end)
