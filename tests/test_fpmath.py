@@ -162,3 +162,9 @@ def test_box_muller_is_standard_normal_applied_pairwise():
     assert z.reshape(-1).tobytes() == flat.tobytes()
     with pytest.raises(ValueError, match="even length"):
         fm.box_muller(np.zeros((2, 3)))
+
+
+def test_sincos_gives_the_bits_of_sin_and_cos():
+    for x in [*_ANGLES.tolist(), 0.0, -0.0, math.inf, math.nan, 2e6]:
+        s, c = fm.sincos(x)
+        assert np.array([s, c]).tobytes() == np.array([fm.sin(x), fm.cos(x)]).tobytes()

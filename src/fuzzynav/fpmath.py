@@ -78,6 +78,7 @@ __all__ = [
     "np_log",
     "np_sin",
     "sin",
+    "sincos",
     "standard_normal",
 ]
 
@@ -211,6 +212,25 @@ def cos(x: float) -> float:  # pragma: no cover - compiled
     if q == 2:
         return -_k_cos(y0, y1)
     return _k_sin(y0, y1)
+
+
+@njit(**_JIT)
+def sincos(x: float) -> tuple[float, float]:  # pragma: no cover - compiled
+    """``(sin(x), cos(x))`` with one argument reduction; the bits of :func:`sin`, :func:`cos`."""
+    if not -_REDUCE_MAX <= x <= _REDUCE_MAX:
+        return math.nan, math.nan
+    if -_PIO4 <= x <= _PIO4:
+        return _k_sin(x, 0.0), _k_cos(x, 0.0)
+    n, y0, y1 = _rem_pio2(x)
+    s = _k_sin(y0, y1)
+    c = _k_cos(y0, y1)
+    if n == 0:
+        return s, c
+    if n == 1:
+        return c, -s
+    if n == 2:
+        return -s, -c
+    return -c, s
 
 
 # -- atan, atan2 (fdlibm s_atan.c, e_atan2.c) ------------------------------------------------

@@ -145,8 +145,9 @@ def _arc(x: float, y: float, th: float, v: float, omega: float, dt: float, out, 
         s = _EPS
     chord = v * dt * (fm.sin(s) / s)
     mid = th + 0.5 * dtheta
-    out[i, 0] = x + chord * fm.cos(mid)
-    out[i, 1] = y + chord * fm.sin(mid)
+    sin_mid, cos_mid = fm.sincos(mid)
+    out[i, 0] = x + chord * cos_mid
+    out[i, 1] = y + chord * sin_mid
     out[i, 2] = _wrap_rad(th + dtheta)
 
 

@@ -247,8 +247,7 @@ def nearest_along_beams(
         oy = origins[i, 1]
         reach = rho + margin * (1.0 + rho) + body_radii[i]
         for s in range(n_beams):
-            ex[s] = fm.cos(directions[i, s])
-            ey[s] = fm.sin(directions[i, s])
+            ey[s], ex[s] = fm.sincos(directions[i, s])
         q = reach + r_max
         ix0, ix1, iy0, iy1 = _cell_box(ox, oy, q, x0, y0, h, gx, gy)
         for iy in range(iy0, iy1 + 1):
@@ -408,8 +407,9 @@ def check_bodies(
             centers[i, 0] = pose[i, 0]
             centers[i, 1] = pose[i, 1]
         else:
-            centers[i, 0] = pose[i, 0] + axle_offset * fm.cos(pose[i, 2])
-            centers[i, 1] = pose[i, 1] + axle_offset * fm.sin(pose[i, 2])
+            sin_h, cos_h = fm.sincos(pose[i, 2])
+            centers[i, 0] = pose[i, 0] + axle_offset * cos_h
+            centers[i, 1] = pose[i, 1] + axle_offset * sin_h
         disk_c[i] = centers[i]
         disk_r[i] = robot_radius[i]
         dist[i] = fm.hypot(target[i, 0] - centers[i, 0], target[i, 1] - centers[i, 1])

@@ -558,8 +558,9 @@ def _sense_kernel(
         for i in range(m):
             ang = theta + bearings_rad[i]
             reach = radius[r] + s[r, i]
-            points[r, i, 0] = odom[r, 0] + reach * fm.cos(ang)
-            points[r, i, 1] = odom[r, 1] + reach * fm.sin(ang)
+            sin_a, cos_a = fm.sincos(ang)
+            points[r, i, 0] = odom[r, 0] + reach * cos_a
+            points[r, i, 1] = odom[r, 1] + reach * sin_a
         vx = (points[r, best_i, 0] - p_prev[r, best_i, 0]) / lag_dt
         vy = (points[r, best_i, 1] - p_prev[r, best_i, 1]) / lag_dt
         speed[r] = fm.hypot(vx, vy)
