@@ -251,7 +251,24 @@ def test_sensor_beams():
     # s0 looks along the heading (+45 deg); the beam runs from the surface to 5 units out.
     centre, u = traj.pose[-1, 0, :2], np.array([1.0, 1.0]) / np.sqrt(2)
     np.testing.assert_allclose(segs[0], [centre + 4 * u, centre + 9 * u])
-    assert SENSOR_BEARINGS_DEG[[1, 2, 15]] == pytest.approx([22.5, -22.5, 180.0])
+
+
+def test_the_plot_uses_the_one_table_of_sensor_bearings():
+    import fuzzynav.plot.run as plot_run
+    import fuzzynav.sensors as sensors
+
+    # One source of truth (SPEC §3: s15 at -180 deg), shared with the sensor model.
+    assert plot_run.SENSOR_BEARINGS_DEG is sensors.SENSOR_BEARINGS_DEG is SENSOR_BEARINGS_DEG
+    assert SENSOR_BEARINGS_DEG[[1, 2, 15]].tolist() == [22.5, -22.5, -180.0]
+
+
+def test_the_plot_code_does_not_import_numba():
+    import subprocess
+    import sys
+
+    code = "import sys, fuzzynav.plot.run, fuzzynav.runlog; print('numba' in sys.modules)"
+    res = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
+    assert res.stdout.strip() == "False"
 
 
 # --------------------------------------------------------------------------- wheel speeds

@@ -30,7 +30,7 @@ import pyarrow as pa
 import pyarrow.parquet as pq
 
 from fuzzynav.errors import InputError
-from fuzzynav.sensors import N_SENSORS
+from fuzzynav.sensor_layout import N_SENSORS
 from fuzzynav.trajectory import BRANCHES, SPECIAL_SITUATIONS, Event, Trajectory
 
 LOG_FILE = "log.parquet"

@@ -40,6 +40,7 @@ from fuzzynav.geometry import (
     cone_segment_distance,
     point_segment_distance,
 )
+from fuzzynav.sensor_layout import N_SENSORS, SENSOR_BEARINGS_DEG, SENSOR_BEARINGS_RAD
 from fuzzynav.spatial import nearest_along_beams
 
 __all__ = [
@@ -53,27 +54,6 @@ __all__ = [
 FloatArray = NDArray[np.float64]
 IntArray = NDArray[np.intp]
 
-#: Number of proximity sensors per robot.
-N_SENSORS = 16
-
-
-def _bearings_deg() -> FloatArray:
-    # s0 = 0, then +22.5k (odd, left) and -22.5k (even, right); s15 = -180.
-    b = np.zeros(N_SENSORS)
-    for k in range(1, 8):
-        b[2 * k - 1] = 22.5 * k
-        b[2 * k] = -22.5 * k
-    b[15] = -180.0
-    b.setflags(write=False)
-    return b
-
-
-#: Sensor bearings, shape (16,) [deg, robot frame, positive to the robot's left]:
-#: 0, 22.5, -22.5, 45, -45, ..., 157.5, -157.5, -180 (SPEC §3). Read-only.
-SENSOR_BEARINGS_DEG: FloatArray = _bearings_deg()
-#: The same bearings in radians, shape (16,). Read-only.
-SENSOR_BEARINGS_RAD: FloatArray = np.radians(SENSOR_BEARINGS_DEG)
-SENSOR_BEARINGS_RAD.setflags(write=False)
 
 #: Upper bound on the number of (robot, body) pairs examined at once; larger
 #: problems are processed in blocks of robots to bound memory.

@@ -34,6 +34,7 @@ from matplotlib.patches import Circle, FancyArrow, Patch, Rectangle
 from matplotlib.patches import Polygon as PolygonPatch
 from numpy.typing import ArrayLike, NDArray
 
+from fuzzynav.sensor_layout import SENSOR_BEARINGS_DEG
 from fuzzynav.trajectory import OA, OA_SPECIAL
 
 if TYPE_CHECKING:
@@ -66,11 +67,6 @@ ROBOT_COLORS: tuple[str, ...] = (
     "tab:pink",
     "tab:olive",
     "tab:cyan",
-)
-
-#: Bearings of sensors s0..s15 [deg, robot frame, + left] (SPEC §3: alternating left/right).
-SENSOR_BEARINGS_DEG: NDArray[np.float64] = np.array(
-    [0.0] + [(1 if i % 2 else -1) * 22.5 * ((i + 1) // 2) for i in range(1, 16)]
 )
 
 STATIC_FACE = "0.62"
