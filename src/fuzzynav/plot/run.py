@@ -22,12 +22,12 @@ Examples
 
 from __future__ import annotations
 
-from collections.abc import Iterable, Sequence
+from collections.abc import Callable, Iterable, Sequence
 from dataclasses import dataclass, field
 from typing import TYPE_CHECKING
 
 import numpy as np
-from matplotlib.collections import LineCollection, PolyCollection
+from matplotlib.collections import LineCollection, PathCollection, PolyCollection
 from matplotlib.figure import Figure
 from matplotlib.lines import Line2D
 from matplotlib.patches import Circle, FancyArrow, Patch, Rectangle
@@ -45,17 +45,31 @@ if TYPE_CHECKING:
     from fuzzynav.trajectory import Trajectory
 
 __all__ = [
+    "MAX_DETAILED_ROBOTS",
+    "MAX_OBSTACLE_LABELS",
+    "MAX_WHEEL_PANELS",
     "SENSOR_BEARINGS_DEG",
     "PathGraphArtists",
     "WheelPanelArtists",
     "WheelSpeedArtists",
     "branch_intervals",
+    "figure_builders",
     "mark_indices",
     "path_graph",
+    "paths_figure",
     "robot_color",
     "run_figures",
+    "wheel_panel_robots",
     "wheel_speeds",
+    "wheels_figure",
 ]
+
+#: Above this many robots the path graph is a summary (see :func:`path_graph`).
+MAX_DETAILED_ROBOTS = 40
+#: Above this many static and polygon obstacles they are drawn without their names.
+MAX_OBSTACLE_LABELS = 30
+#: The wheel-speed figure shows at most this many robots (see :func:`wheel_panel_robots`).
+MAX_WHEEL_PANELS = 12
 
 #: Robot colours, in robot order (no red: red marks collisions; no grey: grey is obstacles).
 ROBOT_COLORS: tuple[str, ...] = (
@@ -227,6 +241,11 @@ class PathGraphArtists:
     collisions: Line2D | None = None
     sensors: list[LineCollection] = field(default_factory=list)
     legend: Legend | None = None
+    #: The summary drawing of a large run (``detail=False``): every path in one
+    #: collection, the final positions and the targets as two scatters.
+    path_collection: LineCollection | None = None
+    end_points: PathCollection | None = None
+    target_points: PathCollection | None = None
 
 
 def path_graph(
@@ -237,6 +256,7 @@ def path_graph(
     show_sensors: bool = False,
     legend: bool = True,
     title: str | None = None,
+    detail: bool | None = None,
 ) -> PathGraphArtists:
     """Draw the robots' paths among the obstacles, like the paper's Figs. 7, 9 and 11.
 
@@ -265,6 +285,12 @@ def path_graph(
         Add a legend below the axes.
     title : str, optional
         Axes title; default: the scenario name (with "reconstructed layout" when so).
+    detail : bool, optional
+        Draw each robot in full (markers, bodies, arrows, labels). Default: only up to
+        :data:`MAX_DETAILED_ROBOTS` robots; a larger run is drawn as a summary: all paths
+        in one collection, the final positions as dots, the targets as small crosses, no
+        robot labels. Obstacle names are written only up to
+        :data:`MAX_OBSTACLE_LABELS` static and polygon obstacles (moving ones likewise).
 
     Returns
     -------
@@ -278,6 +304,10 @@ def path_graph(
         ax = plt.figure(figsize=(7, 7), layout="constrained").add_subplot()
 
     sc = traj.scenario
+    if detail is None:
+        detail = traj.n_robots <= MAX_DETAILED_ROBOTS
+    label_static = len(sc.static_obstacles) + len(sc.polygon_obstacles) <= MAX_OBSTACLE_LABELS
+    label_moving = len(sc.moving_obstacles) <= MAX_OBSTACLE_LABELS
     pose = np.asarray(traj.pose, dtype=float)
     t = np.asarray(traj.t, dtype=float)
     d_axle = traj.config.robot.axle_offset
@@ -317,6 +347,8 @@ def path_graph(
         ax.add_patch(disk)
         art.static_disks.append(disk)
         _box(*obs.center, pad=obs.radius)
+        if not label_static:
+            continue
         if obs.radius >= 2.5:
             xy, ha, va = obs.center, "center", "center"
         else:
@@ -335,6 +367,8 @@ def path_graph(
         ax.add_patch(patch)
         art.polygons.append(patch)
         boxes.append([*verts.min(axis=0), *verts.max(axis=0)])
+        if not label_static:
+            continue
         label_at = _inside_point(verts)
         art.polygon_labels.append(
             ax.text(*label_at, poly.name, ha="center", va="center", fontsize=8, zorder=3)
@@ -363,7 +397,7 @@ def path_graph(
         for xy, labels, style in (
             (start, art.moving_labels, {"color": "0.4", "fontstyle": "italic"}),
             (end, art.moving_end_labels, {"color": "0.05"}),
-        ):
+        )[: 2 if label_moving else 0]:
             off = xy + (mob.radius + 1.2) * _unit(np.pi / 4)
             labels.append(
                 ax.text(*off, mob.name, ha="left", va="bottom", fontsize=8, zorder=3, **style)
@@ -371,7 +405,9 @@ def path_graph(
             _box(*off, pad=3.0)
 
     # Robots.
-    for i, spec in enumerate(sc.robots[: pose.shape[1]]):
+    if not detail:
+        _robot_summary(art, traj, pose, boxes)
+    for i, spec in enumerate(sc.robots[: pose.shape[1]] if detail else ()):
         color = robot_color(i)
         x, y, th = pose[:, i, 0], pose[:, i, 1], pose[:, i, 2]
         r = spec.radius
@@ -439,9 +475,9 @@ def path_graph(
     # Collisions.
     hits = [e for e in traj.events if e.kind == "collision"]
     if hits:
-        names = list(traj.robot_names)
+        index = {name: i for i, name in enumerate(traj.robot_names)}
         xy = np.array(
-            [pose[_row_at(t, e.time), names.index(e.robot), :2] for e in hits if e.robot in names]
+            [pose[_row_at(t, e.time), index[e.robot], :2] for e in hits if e.robot in index]
         ).reshape(-1, 2)
         (stars,) = ax.plot(
             xy[:, 0], xy[:, 1], ls="none", marker="*", ms=16, mfc=COLLISION_COLOR, mec="darkred",
@@ -464,6 +500,13 @@ def path_graph(
 
     if legend:
         handles: list[Line2D | Patch] = list(art.paths)
+        if art.path_collection is not None:
+            handles.append(
+                Line2D([], [], color=robot_color(0), lw=1.0, label=f"{traj.n_robots} robots' paths")
+            )
+            handles.append(
+                Line2D([], [], ls="none", marker="o", ms=3, color="0.3", label="final position")
+            )
         if art.markers:
             handles.append(
                 Line2D([], [], ls="none", marker="o", ms=3.6, color="0.3",
@@ -494,6 +537,31 @@ def path_graph(
             frameon=False,
         )
     return art
+
+
+def _robot_summary(
+    art: PathGraphArtists, traj: Trajectory, pose: NDArray[np.float64], boxes: list[list[float]]
+) -> None:
+    """The robots of a large run: paths in one collection, ends and targets as scatters."""
+    ax = art.ax
+    n = pose.shape[1]
+    colors = [robot_color(i) for i in range(n)]
+    paths = LineCollection(
+        list(np.swapaxes(pose[:, :, :2], 0, 1)), colors=colors, linewidths=0.7, zorder=4
+    )
+    ax.add_collection(paths, autolim=False)
+    art.path_collection = paths
+    art.end_points = ax.scatter(
+        pose[-1, :, 0], pose[-1, :, 1], s=4, c=colors, linewidths=0, zorder=4.6
+    )
+    targets = np.array([spec.target for spec in traj.scenario.robots[:n]], dtype=float)
+    art.target_points = ax.scatter(
+        targets[:, 0], targets[:, 1], s=6, marker="x", c=colors, linewidths=0.6, zorder=5
+    )
+    r = max((spec.radius for spec in traj.scenario.robots[:n]), default=0.0)
+    xy = pose[:, :, :2].reshape(-1, 2)
+    boxes.append([*(xy.min(axis=0) - r), *(xy.max(axis=0) + r)])
+    boxes.append([*targets.min(axis=0), *targets.max(axis=0)])
 
 
 # --------------------------------------------------------------------------- wheel speeds
@@ -546,6 +614,7 @@ def wheel_speeds(
     axes: Sequence[Axes] | None = None,
     *,
     legend: bool = True,
+    robots: Sequence[int] | None = None,
 ) -> WheelSpeedArtists:
     """Plot each robot's left and right wheel speeds over time, like Figs. 8, 10 and 12.
 
@@ -559,19 +628,23 @@ def wheel_speeds(
     ----------
     traj : Trajectory
         The run to draw.
-    axes : sequence of N matplotlib.axes.Axes, optional
-        One axes per robot; default: a new pyplot figure with N stacked panels sharing
-        the time axis.
+    axes : sequence of matplotlib.axes.Axes, optional
+        One axes per robot drawn; default: a new pyplot figure with stacked panels
+        sharing the time axis.
     legend : bool, optional
         Add one legend, above the first panel.
+    robots : sequence of int, optional
+        Indices of the robots to draw, in panel order; default: all N (see
+        :func:`wheel_panel_robots` for a choice among many).
 
     Returns
     -------
     WheelSpeedArtists
-        ``.panels[i]`` holds robot ``i``'s lines (``left``, ``right``), its shaded spans
+        ``.panels[k]`` holds robot ``robots[k]``'s lines (``left``, ``right``), its shaded spans
         (``oa``, ``special``: one polygon per interval) and event lines.
     """
-    n = traj.n_robots
+    chosen = list(range(traj.n_robots)) if robots is None else [int(i) for i in robots]
+    n = len(chosen)
     if axes is None:
         import matplotlib.pyplot as plt
 
@@ -579,7 +652,7 @@ def wheel_speeds(
         axes = list(fig.subplots(n, 1, sharex=True, squeeze=False)[:, 0])
     axes = list(axes)
     if len(axes) != n:
-        raise ValueError(f"need one axes per robot ({n}), got {len(axes)}")
+        raise ValueError(f"need one axes per robot drawn ({n}), got {len(axes)}")
 
     t = np.asarray(traj.t, dtype=float)
     wheels = np.asarray(traj.wheels, dtype=float)
@@ -589,7 +662,8 @@ def wheel_speeds(
     t_end = t[-1] + dt if t.size else dt
 
     panels: list[WheelPanelArtists] = []
-    for i, (ax, name) in enumerate(zip(axes, traj.robot_names, strict=True)):
+    for ax, i in zip(axes, chosen, strict=True):
+        name = traj.robot_names[i]
         oa = _span_collection(ax, branch_intervals(branch[:, i], t, {OA}, dt), OA_SHADE)
         special = _span_collection(
             ax, branch_intervals(branch[:, i], t, {OA_SPECIAL}, dt), SPECIAL_SHADE
@@ -655,6 +729,78 @@ def wheel_speeds(
 # --------------------------------------------------------------------------- both figures
 
 
+def wheel_panel_robots(traj: Trajectory, limit: int = MAX_WHEEL_PANELS) -> tuple[list[int], str]:
+    """The robots whose wheel speeds to draw when there are too many for one figure.
+
+    All robots when there are at most ``limit``; else ``limit`` of them, those that
+    collided first, then those that did not arrive, then the others, each group in
+    robot order (the chosen ones are then drawn in robot order).
+
+    Returns
+    -------
+    (indices, notice)
+        Robot indices, increasing; and "" when all are drawn, else a one-line notice.
+    """
+    n = traj.n_robots
+    if n <= limit:
+        return list(range(n)), ""
+    index = {name: i for i, name in enumerate(traj.robot_names)}
+    collided = {index[e.robot] for e in traj.events if e.kind == "collision" and e.robot in index}
+    arrived = {index[e.robot] for e in traj.events if e.kind == "arrived" and e.robot in index}
+    rank = sorted(range(n), key=lambda i: (i not in collided, i in arrived, i))
+    chosen = sorted(rank[:limit])
+    return chosen, (
+        f"wheel speeds of {limit} of {n} robots (those that collided first, then those "
+        "that did not arrive)"
+    )
+
+
+def paths_figure(traj: Trajectory, *, mark_every: float | None = 1.0) -> Figure:
+    """The path graph (Figs. 7, 9, 11) as a bare 7 x 7 in Figure (see :func:`path_graph`)."""
+    fig = Figure(figsize=(7.0, 7.0), layout="constrained")
+    path_graph(traj, fig.add_subplot(), mark_every=mark_every)
+    return fig
+
+
+def wheels_figure(traj: Trajectory, robots: Sequence[int] | None = None) -> Figure:
+    """The wheel speeds (Figs. 8, 10, 12) of ``robots`` (default all) as a bare Figure."""
+    chosen = list(range(traj.n_robots)) if robots is None else list(robots)
+    n = len(chosen)
+    fig = Figure(figsize=(8.0, max(2.2 * n, 3.0) + 0.5), layout="constrained")
+    axes = fig.subplots(max(n, 1), 1, sharex=True, squeeze=False)[:, 0]
+    wheel_speeds(traj, list(axes[:n]), robots=chosen)
+    title = traj.scenario.name + ": wheel speeds"
+    if n < traj.n_robots:
+        title += f" of {n} of {traj.n_robots} robots"
+    fig.suptitle(title, fontsize="medium")
+    return fig
+
+
+def figure_builders(
+    traj: Trajectory, *, mark_every: float | None = 1.0
+) -> dict[str, Callable[[], tuple[Figure, str]]]:
+    """The run's figures, each as a function that draws it: ``name -> () -> (fig, notice)``.
+
+    ``notice`` is "" or one line saying how the figure was reduced for a large run.
+    Drawing is deferred so that a caller can show progress between figures.
+    """
+
+    def paths() -> tuple[Figure, str]:
+        notice = ""
+        if traj.n_robots > MAX_DETAILED_ROBOTS:
+            notice = f"a summary of {traj.n_robots} robots' paths (no per-robot labels)"
+        sc = traj.scenario
+        if len(sc.static_obstacles) + len(sc.polygon_obstacles) > MAX_OBSTACLE_LABELS:
+            notice += ("; " if notice else "") + "obstacles unlabelled"
+        return paths_figure(traj, mark_every=mark_every), notice
+
+    def wheels() -> tuple[Figure, str]:
+        chosen, notice = wheel_panel_robots(traj)
+        return wheels_figure(traj, chosen), notice
+
+    return {"paths": paths, "wheels": wheels}
+
+
 def run_figures(traj: Trajectory, *, mark_every: float | None = 1.0) -> dict[str, Figure]:
     """Build the paper's two figures for one run, without touching pyplot.
 
@@ -669,15 +815,9 @@ def run_figures(traj: Trajectory, *, mark_every: float | None = 1.0) -> dict[str
     -------
     dict
         ``{"paths": Figure (7 x 7 in), "wheels": Figure (8 x 2.2 N in)}``; plain
-        :class:`matplotlib.figure.Figure` objects, to save with ``fig.savefig``.
+        :class:`matplotlib.figure.Figure` objects, to save with ``fig.savefig``. A
+        large run is drawn reduced: see :func:`figure_builders`.
     """
-    paths = Figure(figsize=(7.0, 7.0), layout="constrained")
-    path_graph(traj, paths.add_subplot(), mark_every=mark_every)
-
-    n = traj.n_robots
-    wheels = Figure(figsize=(8.0, max(2.2 * n, 3.0) + 0.5), layout="constrained")
-    axes = wheels.subplots(n, 1, sharex=True, squeeze=False)[:, 0]
-    wheel_speeds(traj, list(axes))
-    title = traj.scenario.name + ": wheel speeds"
-    wheels.suptitle(title, fontsize="medium")
-    return {"paths": paths, "wheels": wheels}
+    return {
+        name: build()[0] for name, build in figure_builders(traj, mark_every=mark_every).items()
+    }
