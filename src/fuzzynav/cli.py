@@ -19,9 +19,14 @@ from fuzzynav.errors import InputError
 
 
 def _console(quiet: bool = False) -> Any:
+    """A rich console that prints text literally: no markup, no emoji codes, no highlighting.
+
+    Names come from the user's files (a robot may be called ``[/]`` or ``:x:``), so no
+    printed string is ever read as rich markup.
+    """
     from rich.console import Console
 
-    return Console(quiet=quiet, highlight=False)
+    return Console(quiet=quiet, highlight=False, markup=False, emoji=False)
 
 
 class ProgressBar:
@@ -65,10 +70,10 @@ class ProgressBar:
                 else [TextColumn(self.amount), TimeRemainingColumn()]
             )
             self._progress = Progress(
-                TextColumn("{task.description}"),
+                TextColumn("{task.description}", markup=False),
                 BarColumn(),
                 *after,
-                console=Console(stderr=True),
+                console=Console(stderr=True, markup=False, emoji=False),
                 transient=True,
             )
             self._progress.start()
@@ -83,8 +88,10 @@ class ProgressBar:
 def _outcome_table(metrics: dict[str, Any]) -> Any:
     from rich.table import Table
 
+    controller = metrics.get("controller", "fuzzy")
     table = Table(
-        title=f"{metrics['scenario']} (config {metrics['config']}, seed {metrics['seed']})"
+        title=f"{metrics['scenario']} (config {metrics['config']}, controller {controller}, "
+        f"seed {metrics['seed']})"
     )
     for col in (
         "robot",
@@ -113,25 +120,59 @@ def _outcome_table(metrics: dict[str, Any]) -> Any:
     return table
 
 
-def _write_figures(traj: Any, out: Path) -> list[Path]:
+#: ``save(name, writer) -> final path``: writes one output file (see :func:`_write_figures`).
+Saver = Callable[[str, Callable[[Path], None]], Path]
+
+
+def _saver(out: Path) -> Saver:
+    """Write files straight into the folder ``out``, each atomically."""
+    from fuzzynav.runlog import atomic_write
+
+    def save(name: str, writer: Callable[[Path], None]) -> Path:
+        atomic_write(out / name, writer)
+        return out / name
+
+    return save
+
+
+def _write_figures(traj: Any, save: Saver, quiet: bool = False) -> tuple[list[Path], list[str]]:
+    """Draw and write the run's figures; return the paths and the notices to print.
+
+    A progress bar (on a terminal, after a second) counts the figures drawn and saved.
+    """
     import matplotlib
 
     matplotlib.use("Agg")
-    from fuzzynav.plot.run import run_figures
-    from fuzzynav.runlog import atomic_write
+    from fuzzynav.plot.run import figure_builders
 
-    written = []
-    for name, fig in run_figures(traj).items():
-        path = out / f"{name}.png"
-        atomic_write(path, lambda p, fig=fig: fig.savefig(p, dpi=130, format="png"))
-        written.append(path)
-    return written
+    builders = figure_builders(traj)
+    bar = ProgressBar(
+        "drawing figures",
+        enabled=not quiet,
+        delay=1.0,
+        amount="{task.completed:.0f}/{task.total:.0f} steps",
+    )
+    written, notices = [], []
+    try:
+        for k, (name, build) in enumerate(builders.items()):
+            fig, notice = build()
+            bar(2 * k + 1, 2 * len(builders))
+            if notice:
+                notices.append(f"{name}.png: {notice}")
+            if fig is not None:
+                written.append(
+                    save(f"{name}.png", lambda p, fig=fig: fig.savefig(p, dpi=130, format="png"))
+                )
+            bar(2 * k + 2, 2 * len(builders))
+    finally:
+        bar.close()
+    return written, notices
 
 
 def cmd_run(args: argparse.Namespace) -> int:
     from fuzzynav.controllers import controller_names
     from fuzzynav.io import load_config, load_scenario
-    from fuzzynav.runlog import save_run
+    from fuzzynav.runlog import run_folder, write_run
     from fuzzynav.simulate import run
 
     if args.controller not in controller_names():
@@ -141,33 +182,49 @@ def cmd_run(args: argparse.Namespace) -> int:
     config = load_config(args.config)
     out = _output_dir(Path(args.out) if args.out else Path("runs") / scenario.name)
     con = _console(args.quiet)
-    bar = ProgressBar(
-        scenario.name,
-        enabled=not args.quiet,
-        delay=1.0,
-        amount="{task.completed:.1f}/{task.total:.0f} s simulated",
-    )
-    try:
-        traj = run(
-            scenario,
-            config,
-            seed=args.seed,
-            controller=args.controller,
-            progress=bar,
-            log_every=args.log_every,
+    # The run folder is checked, and its staging folder made, before the simulation; it
+    # replaces `out` as a whole once every file is written (see fuzzynav.runlog).
+    with run_folder(out, overwrite=args.overwrite, field="--out", option="--overwrite") as folder:
+        bar = ProgressBar(
+            scenario.name,
+            enabled=not args.quiet,
+            delay=1.0,
+            amount="{task.completed:.1f}/{task.total:.0f} s simulated",
         )
-    finally:
-        bar.close()
-    paths = save_run(traj, out)
-    metrics = traj.metrics()
-    figures = [] if args.no_figures else _write_figures(traj, out)
-    if args.animate:
-        figures.append(out / "run.gif")
-        _animate(traj, figures[-1], 20, 2.0, args.quiet)
-    if args.replay:
-        figures.append(out / "replay.html")
-        _replay(traj, figures[-1])
+        try:
+            traj = run(
+                scenario,
+                config,
+                seed=args.seed,
+                controller=args.controller,
+                progress=bar,
+                log_every=args.log_every,
+            )
+        finally:
+            bar.close()
+        bar = ProgressBar(
+            f"writing {out}",
+            enabled=not args.quiet,
+            delay=1.0,
+            amount="{task.completed:.0f}/5 files",
+        )
+        try:
+            paths = write_run(traj, folder, progress=bar)
+        finally:
+            bar.close()
+        figures, notices = [], []
+        if not args.no_figures:
+            figures, notices = _write_figures(traj, folder.write, args.quiet)
+        if args.animate:
+            figures.append(
+                folder.write("run.gif", lambda p: _animate(traj, p, 20, 2.0, args.quiet))
+            )
+        if args.replay:
+            figures.append(folder.write("replay.html", lambda p: _replay(traj, p)))
+    metrics = traj.metrics() | {"controller": traj.controller}
     con.print(_outcome_table(metrics))
+    for notice in notices:
+        con.print(notice)
     con.print(f"{'success' if metrics['success'] else 'FAILED'}: files in {out}/")
     for p in [*paths.values(), *figures]:
         con.print(f"  {p}")
@@ -373,33 +430,56 @@ def cmd_plot(args: argparse.Namespace) -> int:
     traj = load_run(run_dir)
     out = _output_dir(Path(args.out) if args.out else run_dir)
     out.mkdir(parents=True, exist_ok=True)
-    for p in _write_figures(traj, out):
-        _console().print(f"wrote {p}")
+    con = _console()
+    con.print(f"{run_dir}: {traj.scenario.name}, controller {traj.controller}, seed {traj.seed}")
+    written, notices = _write_figures(traj, _saver(out))
+    for notice in notices:
+        con.print(notice)
+    for p in written:
+        con.print(f"wrote {p}")
     return 0
 
 
+def _load_controller(name: str) -> Any:
+    """A fuzzy system by built-in name or YAML path; bad ones raise :class:`InputError`."""
+    from fuzzynav.fuzzy.yaml_io import load_system
+
+    try:
+        return load_system(name)
+    except FileNotFoundError:
+        raise InputError(name, "", "no such file") from None
+    except (OSError, UnicodeDecodeError) as err:
+        raise InputError(name, "", f"unreadable: {err}") from None
+    except ValueError as err:
+        # The messages of load_system start with the file when there is one.
+        reason = str(err).removeprefix(f"{name}: ")
+        raise InputError(name, "", reason) from None
+
+
 def cmd_controllers(args: argparse.Namespace) -> int:
-    from fuzzynav.fuzzy.yaml_io import dump_system, load_system
+    from fuzzynav.fuzzy.yaml_io import dump_system
 
     names = args.names or ["oa_flc", "to_flc"]
+    systems = [_load_controller(name) for name in names]  # every name checked first
+    if args.action == "show":
+        # Machine-readable: plain writes, never wrapped at the terminal's width; several
+        # systems are one YAML stream of documents.
+        sys.stdout.write("---\n".join(dump_system(system) for system in systems))
+        return 0
+    import matplotlib
+
+    matplotlib.use("Agg")
+    from fuzzynav.plot.fuzzy import controller_figure
+    from fuzzynav.runlog import atomic_write
+
     con = _console()
-    for name in names:
-        system = load_system(name)
-        if args.action == "show":
-            con.print(dump_system(system), end="")
-        else:
-            import matplotlib
-
-            matplotlib.use("Agg")
-            from fuzzynav.plot.fuzzy import controller_figure
-            from fuzzynav.runlog import atomic_write
-
-            out = Path(args.out)
-            out.mkdir(parents=True, exist_ok=True)
-            path = out / f"{system.name}.png"
-            fig = controller_figure(system)
-            atomic_write(path, lambda p, fig=fig: fig.savefig(p, dpi=120, format="png"))
-            con.print(f"wrote {path}")
+    out = Path(args.out)
+    out.mkdir(parents=True, exist_ok=True)
+    for system in systems:
+        path = out / f"{system.name}.png"
+        fig = controller_figure(system)
+        atomic_write(path, lambda p, fig=fig: fig.savefig(p, dpi=120, format="png"))
+        con.print(f"wrote {path}")
     return 0
 
 
@@ -474,6 +554,11 @@ def build_parser() -> argparse.ArgumentParser:
         metavar="K",
         help="log every K-th tick (default 1: every tick); 0 = outcomes only "
         "(first and final state; events are exact at every level)",
+    )
+    r.add_argument(
+        "--overwrite",
+        action="store_true",
+        help="replace an existing run folder (as a whole, atomically)",
     )
     r.add_argument("--no-figures", action="store_true", help="write the log only")
     r.add_argument("--animate", action="store_true", help="also write run.gif (20 fps, 2x)")
@@ -560,9 +645,10 @@ def main(argv: Sequence[str] | None = None) -> int:
     except InputError as err:
         print(f"fuzzynav: error: {err}", file=sys.stderr)
         return 2
-    except OSError as err:  # e.g. an output folder that is a file, or not writable
-        where = err.filename if err.filename is not None else ""
-        print(f"fuzzynav: error: {where}: {err.strerror or err}", file=sys.stderr)
+    except OSError as err:  # e.g. an output folder that is a file, not writable, or full
+        reason = err.strerror or str(err) or type(err).__name__
+        where = f"{err.filename}: " if err.filename is not None else ""
+        print(f"fuzzynav: error: {where}{reason}", file=sys.stderr)
         return 2
     except KeyboardInterrupt:
         print("fuzzynav: interrupted", file=sys.stderr)

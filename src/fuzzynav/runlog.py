@@ -4,14 +4,21 @@ Layout of a run directory::
 
     log.parquet        one row per (tick, robot): poses, wheels, readings, R, Phi, branch, ...
     obstacles.parquet  one row per (tick, moving obstacle): centre
-    metrics.json       per-robot outcomes and metrics (SPEC §10) and the events
+    metrics.json       per-robot outcomes and metrics (SPEC §10), the controller, the events
     scenario.yaml      the scenario as run
     config.yaml        the configuration as run
     paths.png, wheels.png   the paper's figures (written by the CLI)
 
-Every file is written to a temporary name in the same directory and renamed
-into place, so an interrupted run never leaves a half-written file under its
-final name.
+A run folder is written as a unit (:func:`run_folder`): it is built in a hidden
+sibling directory ``.NAME.PID.XXXX.tmp`` and renamed into place when complete. An
+existing run folder is replaced only on request (``overwrite``), by an atomic
+exchange of the two directories, so that a kill at any moment leaves either the
+old complete folder or the new complete one; the sibling a kill leaves behind is
+removed by the next run into the same folder.
+
+Every file of a run carries the run's id (Parquet schema metadata, the ``run_id``
+of ``metrics.json``, the first comment line of the YAML files), and
+:func:`load_run` refuses a folder whose files are not all from one run.
 """
 
 from __future__ import annotations
@@ -19,9 +26,14 @@ from __future__ import annotations
 import contextlib
 import json
 import os
+import re
+import shutil
 import stat
+import sys
 import tempfile
+import uuid
 from collections.abc import Callable, Iterator
+from dataclasses import dataclass
 from pathlib import Path
 from typing import IO, Any
 
@@ -38,6 +50,14 @@ OBSTACLES_FILE = "obstacles.parquet"
 METRICS_FILE = "metrics.json"
 SCENARIO_FILE = "scenario.yaml"
 CONFIG_FILE = "config.yaml"
+#: The files that make a run; each records the run id (see :func:`load_run`).
+RUN_FILES = (LOG_FILE, OBSTACLES_FILE, METRICS_FILE, SCENARIO_FILE, CONFIG_FILE)
+
+_RUN_ID = b"fuzzynav.run_id"
+_CONTROLLER = b"fuzzynav.controller"
+#: First line of scenario.yaml and config.yaml (a YAML comment: loaders ignore it).
+_HEADER = "# fuzzynav run {run_id}, controller {controller}\n"
+_HEADER_RE = re.compile(r"# fuzzynav run ([0-9a-f]+), controller (\S+)")
 
 _SENSOR_COLUMNS = [f"s{i}" for i in range(N_SENSORS)]
 
@@ -148,52 +168,358 @@ def _json_default(o: Any) -> Any:
     raise TypeError(f"not JSON serialisable: {type(o).__name__}")
 
 
-def save_run(traj: Trajectory, out_dir: Path) -> dict[str, Path]:
-    """Write the run directory (see module docstring) and return the paths written."""
+# --------------------------------------------------------------------------- run folders
+
+
+def _named(err: OSError, path: Path) -> OSError:
+    """``err`` as an OSError that names ``path`` (pyarrow's errors name no file)."""
+    code = err.errno
+    if code is None:
+        m = re.search(r"\[errno (\d+)\]", str(err), re.IGNORECASE)
+        code = int(m.group(1)) if m else None
+    reason = os.strerror(code) if code else (err.strerror or str(err))
+    return OSError(code, reason, str(path))
+
+
+@dataclass(frozen=True)
+class RunFolder:
+    """A run folder under construction: files go to ``path``, beside ``target``.
+
+    Made by :func:`run_folder`, which renames ``path`` to ``target`` once the
+    ``with`` block ends without an exception.
+    """
+
+    target: Path
+    path: Path
+    run_id: str
+
+    def write(self, name: str, writer: Callable[[Path], None]) -> Path:
+        """Call ``writer(staged_path)`` for the file ``name``; return its final path.
+
+        An OSError (a full disk, say) is re-raised naming the final path.
+        """
+        try:
+            writer(self.path / name)
+        except OSError as err:
+            raise _named(err, self.target / name) from None
+        return self.target / name
+
+
+def _pid_alive(pid: int) -> bool:
+    try:
+        os.kill(pid, 0)
+    except ProcessLookupError:
+        return False
+    except PermissionError:
+        return True
+    return True
+
+
+def _stale_siblings(target: Path) -> Iterator[Path]:
+    """Staging directories of ``target`` left by processes that no longer run."""
+    prefix = f".{target.name}."
+    with contextlib.suppress(FileNotFoundError, NotADirectoryError):
+        for p in target.parent.iterdir():
+            if not (p.name.startswith(prefix) and p.name.endswith(".tmp")):
+                continue
+            pid = p.name[len(prefix) :].split(".", 1)[0]
+            if pid.isdigit() and int(pid) != os.getpid() and not _pid_alive(int(pid)):
+                yield p
+
+
+def _clean_stale(target: Path) -> None:
+    """Remove what a killed run into ``target`` left; put back an old folder it had moved."""
+    for p in sorted(_stale_siblings(target)):
+        if p.name.endswith(".old.tmp") and not target.exists():
+            os.rename(p, target)  # killed between the two renames of the fallback swap
+        else:
+            shutil.rmtree(p, ignore_errors=True)
+
+
+def _is_run_folder(path: Path) -> bool:
+    return any((path / name).exists() for name in RUN_FILES)
+
+
+def _exchange(a: Path, b: Path) -> bool:
+    """Swap the directories ``a`` and ``b`` atomically; False where the OS cannot."""
+    if not sys.platform.startswith("linux"):
+        return False
+    import ctypes
+
+    try:
+        renameat2 = ctypes.CDLL(None, use_errno=True).renameat2
+    except AttributeError:  # glibc < 2.28
+        return False
+    renameat2.argtypes = [ctypes.c_int, ctypes.c_char_p, ctypes.c_int, ctypes.c_char_p]
+    renameat2.argtypes += [ctypes.c_uint]
+    at_fdcwd, rename_exchange = -100, 2
+    if renameat2(at_fdcwd, os.fsencode(a), at_fdcwd, os.fsencode(b), rename_exchange) == 0:
+        return True
+    code = ctypes.get_errno()
+    if code in (22, 38, 95):  # EINVAL, ENOSYS, EOPNOTSUPP: not on this file system
+        return False
+    raise OSError(code, os.strerror(code), str(b))
+
+
+def _fsync_tree(path: Path) -> None:
+    for f in path.iterdir():
+        if f.is_file():
+            fd = os.open(f, os.O_RDONLY)
+            try:
+                os.fsync(fd)
+            finally:
+                os.close(fd)
+    fd = os.open(path, os.O_RDONLY)
+    try:
+        os.fsync(fd)
+    finally:
+        os.close(fd)
+
+
+def _commit(stage: Path, target: Path) -> None:
+    """Put the complete folder ``stage`` at ``target``, replacing what is there."""
+    _fsync_tree(stage)
+    try:
+        os.rename(stage, target)  # no target, or an empty one: one atomic rename
+        return
+    except OSError as err:
+        if not target.is_dir() or err.errno not in (39, 17):  # ENOTEMPTY, EEXIST
+            raise _named(err, target) from None
+    if _exchange(stage, target):
+        shutil.rmtree(stage, ignore_errors=True)  # the old folder, now at stage
+        return
+    # No atomic exchange here: two renames. A kill between them leaves the old folder
+    # at `.NAME.PID.old.tmp`, which the next run into NAME puts back (_clean_stale).
+    old = stage.with_name(stage.name.removesuffix(".tmp") + ".old.tmp")
+    os.rename(target, old)
+    os.rename(stage, target)
+    shutil.rmtree(old, ignore_errors=True)
+
+
+@contextlib.contextmanager
+def run_folder(
+    target: Path | str,
+    *,
+    overwrite: bool = False,
+    field: str = "",
+    option: str = "overwrite=True",
+) -> Iterator[RunFolder]:
+    """Build a run folder beside ``target`` and swap it in when the block ends.
+
+    Before anything else (so before a long simulation) this checks ``target`` and
+    creates the staging directory, which proves the place writable. On leaving the
+    block normally the staged folder replaces ``target`` atomically; on an exception
+    (or Ctrl-C) it is removed and ``target`` is left as it was. Staging directories
+    left by killed runs into ``target`` are removed first.
+
+    Parameters
+    ----------
+    target : path
+        The run folder to write. It may not exist yet; an existing non-empty one is
+        replaced only with ``overwrite``, and only if it is a run folder.
+    overwrite : bool
+        Replace an existing run folder.
+    field, option : str
+        How the caller names the target and the overwrite switch in error messages
+        (the CLI: ``--out`` and ``--overwrite``).
+
+    Raises
+    ------
+    InputError
+        ``target`` is a file, or a non-empty folder without ``overwrite``, or a
+        non-empty folder that is not a run folder.
+    OSError
+        The staging directory cannot be made (read-only place, full disk), or a write
+        in the block failed; the error names the file.
+    """
+    target = Path(target)
+    if target.is_symlink():
+        target = target.resolve()
+    if target.exists() and not target.is_dir():
+        raise InputError(str(target), field, "exists and is not a folder")
+    _clean_stale(target)
+    if target.is_dir() and any(target.iterdir()):
+        if not overwrite:
+            raise InputError(
+                str(target), field, f"is not empty (an earlier run?); pass {option} to replace it"
+            )
+        if not _is_run_folder(target):
+            raise InputError(
+                str(target),
+                field,
+                f"is not a run folder (no {' or '.join(RUN_FILES[:3])}); refusing to replace it",
+            )
+    try:
+        target.parent.mkdir(parents=True, exist_ok=True)
+    except OSError as err:
+        raise _named(err, Path(err.filename or target.parent)) from None
+    try:
+        stage = tempfile.mkdtemp(
+            prefix=f".{target.name}.{os.getpid()}.", suffix=".tmp", dir=target.parent
+        )
+    except OSError as err:
+        raise _named(err, target) from None
+    stage = Path(stage)
+    os.chmod(stage, stat.S_IMODE(target.stat().st_mode) if target.is_dir() else 0o777 & ~_umask())
+    try:
+        yield RunFolder(target=target, path=stage, run_id=uuid.uuid4().hex)
+        _commit(stage, target)
+    except BaseException as exc:
+        shutil.rmtree(stage, ignore_errors=True)
+        if isinstance(exc, OSError) and exc.filename is not None:
+            raise OSError(
+                exc.errno, f"{exc.strerror or exc}; {target} was left as it was", exc.filename
+            ) from None
+        raise
+
+
+def _umask() -> int:
+    umask = os.umask(0)
+    os.umask(umask)
+    return umask
+
+
+def write_run(
+    traj: Trajectory,
+    folder: RunFolder,
+    progress: Callable[[float, float], None] | None = None,
+) -> dict[str, Path]:
+    """Write the run files of ``traj`` into ``folder``; return their final paths.
+
+    ``progress(done, total)`` is called after each file, if given.
+    """
     from fuzzynav.io import dump_config, dump_scenario
 
-    out = Path(out_dir)
-    out.mkdir(parents=True, exist_ok=True)
-    paths = {
-        "log": out / LOG_FILE,
-        "obstacles": out / OBSTACLES_FILE,
-        "metrics": out / METRICS_FILE,
-        "scenario": out / SCENARIO_FILE,
-        "config": out / CONFIG_FILE,
+    header = _HEADER.format(run_id=folder.run_id, controller=traj.controller)
+    meta = {
+        b"fuzzynav.seed": str(traj.seed).encode(),
+        b"fuzzynav.dt": repr(traj.dt).encode(),
+        _RUN_ID: folder.run_id.encode(),
+        _CONTROLLER: traj.controller.encode(),
     }
-    with atomic_open(paths["scenario"]) as fh:
-        fh.write(dump_scenario(traj.scenario))
-    with atomic_open(paths["config"]) as fh:
-        fh.write(dump_config(traj.config))
-    meta = {b"fuzzynav.seed": str(traj.seed).encode(), b"fuzzynav.dt": repr(traj.dt).encode()}
-    table = trajectory_table(traj)
-    table = table.replace_schema_metadata({**(table.schema.metadata or {}), **meta})
-    atomic_write(paths["log"], lambda p: pq.write_table(table, p, compression="zstd"))
-    obstacles = _obstacle_table(traj)
-    atomic_write(paths["obstacles"], lambda p: pq.write_table(obstacles, p, compression="zstd"))
-    metrics = traj.metrics() | {"events": _events_json(traj)}
-    with atomic_open(paths["metrics"]) as fh:
-        json.dump(metrics, fh, indent=2, default=_json_default, allow_nan=False)
-        fh.write("\n")
+
+    def with_meta(table: pa.Table) -> pa.Table:
+        return table.replace_schema_metadata({**(table.schema.metadata or {}), **meta})
+
+    def text(body: str) -> Callable[[Path], None]:
+        return lambda p: p.write_text(header + body, encoding="utf-8")
+
+    def metrics_json(p: Path) -> None:
+        metrics = _run_metrics(traj) | {"run_id": folder.run_id, "events": _events_json(traj)}
+        with open(p, "w") as fh:
+            json.dump(metrics, fh, indent=2, default=_json_default, allow_nan=False)
+            fh.write("\n")
+
+    steps: list[tuple[str, str, Callable[[Path], None]]] = [
+        ("scenario", SCENARIO_FILE, text(dump_scenario(traj.scenario))),
+        ("config", CONFIG_FILE, text(dump_config(traj.config))),
+        (
+            "log",
+            LOG_FILE,
+            lambda p: pq.write_table(with_meta(trajectory_table(traj)), p, compression="zstd"),
+        ),
+        (
+            "obstacles",
+            OBSTACLES_FILE,
+            lambda p: pq.write_table(with_meta(_obstacle_table(traj)), p, compression="zstd"),
+        ),
+        ("metrics", METRICS_FILE, metrics_json),
+    ]
+    paths = {}
+    for k, (key, name, writer) in enumerate(steps):
+        paths[key] = folder.write(name, writer)
+        if progress is not None:
+            progress(k + 1, len(steps))
     return paths
 
 
+def _run_metrics(traj: Trajectory) -> dict[str, Any]:
+    """``traj.metrics()`` with the controller that made the run, after the config."""
+    out: dict[str, Any] = {}
+    for key, value in traj.metrics().items():
+        out[key] = value
+        if key == "config":
+            out["controller"] = traj.controller
+    out.setdefault("controller", traj.controller)
+    return out
+
+
+def save_run(traj: Trajectory, out_dir: Path | str, *, overwrite: bool = False) -> dict[str, Path]:
+    """Write the run directory (see module docstring) as a unit; return the paths written.
+
+    An existing non-empty ``out_dir`` is replaced only with ``overwrite``; see
+    :func:`run_folder`.
+    """
+    with run_folder(out_dir, overwrite=overwrite) as folder:
+        return write_run(traj, folder)
+
+
+def _yaml_header(path: Path) -> tuple[str | None, str | None]:
+    """(run id, controller) from the first line of a run's YAML file, or (None, None)."""
+    with open(path, encoding="utf-8", errors="replace") as fh:
+        m = _HEADER_RE.match(fh.readline())
+    return (m.group(1), m.group(2)) if m else (None, None)
+
+
+def _check_one_run(run: Path, ids: dict[str, str | None]) -> None:
+    """Refuse a folder whose files record different run ids (or only some of them one)."""
+    if len(set(ids.values())) <= 1:
+        return  # one run (or a folder written before run ids, with none at all)
+    groups: dict[str | None, list[str]] = {}
+    for name, run_id in ids.items():
+        groups.setdefault(run_id, []).append(name)
+    parts = [
+        f"{', '.join(names)} from {'run ' + rid[:8] if rid else 'an unmarked run'}"
+        for rid, names in groups.items()
+    ]
+    raise InputError(
+        str(run), "", f"files of different runs ({'; '.join(parts)}); rerun into an empty folder"
+    )
+
+
 def load_run(run_dir: Path) -> Trajectory:
-    """Read a run directory written by :func:`save_run` back into a Trajectory."""
+    """Read a run directory written by :func:`save_run` back into a Trajectory.
+
+    Raises :class:`InputError` for a missing or unreadable file, and for a folder
+    whose files do not all belong to one run.
+    """
     from fuzzynav.io import load_config, load_scenario
 
     run = Path(run_dir)
     if not run.is_dir():
         raise InputError(str(run), "", "not a run directory (it does not exist)")
-    for name in (LOG_FILE, OBSTACLES_FILE, METRICS_FILE, SCENARIO_FILE, CONFIG_FILE):
+    for name in RUN_FILES:
         if not (run / name).is_file():
             raise InputError(str(run / name), "", "missing from the run directory")
+    try:
+        log_meta = pq.read_schema(run / LOG_FILE).metadata or {}
+        obst_meta = pq.read_schema(run / OBSTACLES_FILE).metadata or {}
+        metrics = json.loads((run / METRICS_FILE).read_text())
+        (scen_id, _), (conf_id, _) = (_yaml_header(run / f) for f in (SCENARIO_FILE, CONFIG_FILE))
+    except (OSError, ValueError, pa.ArrowException) as exc:
+        raise InputError(str(run), "", f"unreadable run file: {exc}") from None
+    if not isinstance(metrics, dict):
+        raise InputError(str(run / METRICS_FILE), "", "not a JSON object")
+
+    def decoded(meta: dict[bytes, bytes], key: bytes) -> str | None:
+        value = meta.get(key)
+        return value.decode(errors="replace") if value is not None else None
+
+    _check_one_run(
+        run,
+        {
+            LOG_FILE: decoded(log_meta, _RUN_ID),
+            OBSTACLES_FILE: decoded(obst_meta, _RUN_ID),
+            METRICS_FILE: metrics.get("run_id"),
+            SCENARIO_FILE: scen_id,
+            CONFIG_FILE: conf_id,
+        },
+    )
     scenario = load_scenario(str(run / SCENARIO_FILE))
     config = load_config(str(run / CONFIG_FILE))
     try:
         table = pq.read_table(run / LOG_FILE)
         obst = pq.read_table(run / OBSTACLES_FILE)
-        metrics = json.loads((run / METRICS_FILE).read_text())
     except (OSError, ValueError, pa.ArrowException) as exc:
         raise InputError(str(run), "", f"unreadable run file: {exc}") from None
     n = len(scenario.robots)
@@ -215,6 +541,7 @@ def load_run(run_dir: Path) -> Trajectory:
         [obst.column("x").to_numpy(), obst.column("y").to_numpy()], axis=-1
     ).reshape(t_rows, m, 2)
     seed = int((table.schema.metadata or {}).get(b"fuzzynav.seed", b"0"))
+    controller = decoded(log_meta, _CONTROLLER) or str(metrics.get("controller", "fuzzy"))
     return Trajectory(
         scenario=scenario,
         config=config,
@@ -237,4 +564,5 @@ def load_run(run_dir: Path) -> Trajectory:
         obstacles=obstacles,
         clearance=arr("clearance"),
         events=tuple(Event(**e) for e in metrics.get("events", [])),
+        controller=controller,
     )

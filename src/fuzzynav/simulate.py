@@ -224,6 +224,7 @@ def run(
         t=np.asarray(logged) * dt,
         clearance=clearance,
         events=tuple(events),
+        controller=controller if isinstance(controller, str) else type(controller).__name__,
         controller_seconds=controller_seconds,
         **arrays,
     )

@@ -88,6 +88,8 @@ class Trajectory:
     obstacles : (T, M, 2) moving-obstacle centres [units, world frame]
     clearance : (T, N) true surface distance to the nearest other body [units]
         (negative = overlap)
+    controller : the registered name of the controller that drove the robots
+        (``fuzzy``, ``apf``, ...; a controller passed as an object: its class name)
     controller_seconds : wall time spent in the controller's ``step`` over the run [s]
         (a measurement, not part of the deterministic log)
     """
@@ -113,6 +115,7 @@ class Trajectory:
     obstacles: NDArray[np.float64]
     clearance: NDArray[np.float64]
     events: tuple[Event, ...] = field(default=())
+    controller: str = "fuzzy"
     controller_seconds: float = field(default=float("nan"), compare=False)
 
     @property
