@@ -349,3 +349,116 @@ def test_default_axes_use_pyplot_and_close():
     assert len(plt.get_fignums()) == 2
     plt.close("all")
     assert plt.get_fignums() == []
+
+
+# --------------------------------------------------------------------------- large runs
+
+
+def make_crowd(n: int, k_static: int, collided: tuple[int, ...] = ()) -> Trajectory:
+    """``n`` robots on parallel straight lines, ``k_static`` small posts; 6 rows."""
+    side = max(int(np.ceil(np.sqrt(k_static))), 1)
+    scenario = Scenario(
+        name="crowd",
+        arena={"width": 20.0 * n + 20, "height": 400.0},
+        robots=[
+            {"name": f"R{i + 1}", "start": (10 + 20 * i, 10), "target": (10 + 20 * i, 300)}
+            for i in range(n)
+        ],
+        static_obstacles=[
+            {"name": f"P{j}", "center": (15 + 20 * (j % side), 350 + 4 * (j // side)), "radius": 1}
+            for j in range(k_static)
+        ],
+    )
+    config = Config(dt=DT)
+    t = np.arange(6) * DT
+    pose = np.zeros((t.size, n, 3))
+    pose[:, :, 0] = 10 + 20 * np.arange(n)
+    pose[:, :, 1] = 10 + 5 * t[:, None] + np.arange(n)[None, :] * 0.01
+    pose[:, :, 2] = np.pi / 2
+    nan = np.full((t.size, n), np.nan)
+    events = [
+        Event(time=0.3, robot=f"R{i + 1}", kind="collision", other_kind="wall") for i in collided
+    ]
+    events += [Event(time=0.5, robot=f"R{i + 1}", kind="arrived") for i in range(0, n, 2)]
+    return Trajectory(
+        scenario=scenario,
+        config=config,
+        seed=0,
+        robot_names=tuple(r.name for r in scenario.robots),
+        obstacle_names=(),
+        t=t,
+        pose=pose,
+        odom=pose,
+        wheels=np.ones((t.size, n, 2)),
+        command=np.ones((t.size, n, 2)) / config.robot.v_max,
+        readings=np.full((t.size, n, 16), 30.0),
+        R=np.full((t.size, n), np.inf),
+        Phi=nan,
+        phi=nan,
+        Psi=nan,
+        D=nan,
+        branch=np.full((t.size, n), TO, dtype=np.int8),
+        special=np.zeros((t.size, n), dtype=np.int8),
+        obstacles=np.zeros((t.size, 0, 2)),
+        clearance=np.full((t.size, n), 5.0),
+        events=tuple(events),
+    )
+
+
+def test_a_large_run_is_drawn_as_a_summary_with_every_path():
+    from fuzzynav.plot.run import MAX_DETAILED_ROBOTS
+
+    n = MAX_DETAILED_ROBOTS + 1
+    traj = make_crowd(n, 3)
+    art = path_graph(traj)
+    assert art.paths == [] and art.robot_labels == [] and art.target_labels == []
+    assert art.headings == [] and art.start_disks == []
+    segs = art.path_collection.get_segments()
+    assert len(segs) == n
+    for i, seg in enumerate(segs):
+        np.testing.assert_array_equal(seg, traj.pose[:, i, :2])
+    np.testing.assert_array_equal(art.end_points.get_offsets(), traj.pose[-1, :, :2])
+    targets = np.array([r.target for r in traj.scenario.robots])
+    np.testing.assert_array_equal(art.target_points.get_offsets(), targets)
+    # Every path and target is inside the axes limits.
+    (x0, x1), (y0, y1) = art.ax.get_xlim(), art.ax.get_ylim()
+    pts = np.vstack([traj.pose[:, :, :2].reshape(-1, 2), targets])
+    assert np.all((pts[:, 0] > x0) & (pts[:, 0] < x1) & (pts[:, 1] > y0) & (pts[:, 1] < y1))
+    # One robot fewer: every robot drawn in full again.
+    small = path_graph(make_crowd(MAX_DETAILED_ROBOTS, 3))
+    assert len(small.paths) == len(small.robot_labels) == MAX_DETAILED_ROBOTS
+    assert small.path_collection is None
+
+
+def test_many_obstacles_are_drawn_but_not_named():
+    from fuzzynav.plot.run import MAX_OBSTACLE_LABELS
+
+    few = path_graph(make_crowd(2, MAX_OBSTACLE_LABELS))
+    assert [x.get_text() for x in few.static_labels] == [
+        f"P{j}" for j in range(MAX_OBSTACLE_LABELS)
+    ]
+    many = path_graph(make_crowd(2, MAX_OBSTACLE_LABELS + 1))
+    assert len(many.static_disks) == MAX_OBSTACLE_LABELS + 1
+    assert many.static_labels == []
+
+
+def test_wheel_figure_of_a_large_run_shows_the_collided_robots_first():
+    from fuzzynav.plot.run import MAX_WHEEL_PANELS, figure_builders, wheel_panel_robots
+
+    n = 3 * MAX_WHEEL_PANELS
+    collided = (5, 30, 17)
+    traj = make_crowd(n, 0, collided=collided)
+    chosen, notice = wheel_panel_robots(traj)
+    # Oracle: the collided, then the robots that did not arrive (odd indices), in order.
+    not_arrived = [i for i in range(n) if i % 2 and i not in collided]
+    expected = sorted([*sorted(collided), *not_arrived][:MAX_WHEEL_PANELS])
+    assert chosen == expected
+    assert f"{MAX_WHEEL_PANELS} of {n}" in notice
+    fig, fig_notice = figure_builders(traj)["wheels"]()
+    panels = [ax for ax in fig.axes if ax.get_title(loc="left")]
+    assert [ax.get_title(loc="left") for ax in panels] == [traj.robot_names[i] for i in chosen]
+    assert fig_notice == notice
+    assert wheel_panel_robots(make_crowd(MAX_WHEEL_PANELS, 0)) == (
+        list(range(MAX_WHEEL_PANELS)),
+        "",
+    )
