@@ -251,3 +251,62 @@ def test_bad_controller_file_in_a_config_is_one_line(small: Path, tmp_path: Path
     assert res.returncode == 2 and "Traceback" not in res.stderr
     lines = res.stderr.strip().splitlines()
     assert len(lines) == 1 and "navigator.oa_flc" in lines[0] and phrase in lines[0]
+
+
+@pytest.mark.parametrize(
+    ("name", "content", "phrase"),
+    [
+        ("nosuch", None, "unknown built-in fuzzy system 'nosuch'"),
+        ("broken.yaml", "name: [\n", "invalid YAML"),
+        ("missing.yaml", None, "no such file"),
+    ],
+)
+def test_controllers_show_a_bad_name_or_file_is_one_line(tmp_path, name, content, phrase):
+    if content is not None:
+        (tmp_path / name).write_text(content)
+    arg = str(tmp_path / name) if name.endswith(".yaml") else name
+    for action in ("show", "plot"):
+        res = fuzzynav("controllers", action, "oa_flc", arg, cwd=tmp_path)
+        assert res.returncode == 2 and "Traceback" not in res.stderr
+        lines = res.stderr.strip().splitlines()
+        assert len(lines) == 1 and arg in lines[0] and phrase in lines[0], res.stderr
+        assert res.stdout == "" and not (tmp_path / "oa_flc.png").exists()
+
+
+def test_controllers_show_writes_yaml_that_reads_back(tmp_path: Path):
+    import os
+
+    from fuzzynav.fuzzy.yaml_io import load_system
+
+    env = {**os.environ, "COLUMNS": "40"}  # narrower than the longest YAML lines
+    for name in ("oa_flc", "to_flc"):
+        res = subprocess.run(
+            [sys.executable, "-m", "fuzzynav.cli", "controllers", "show", name],
+            capture_output=True, text=True, env=env,
+        )  # fmt: skip
+        assert res.returncode == 0, res.stderr
+        assert max(len(line) for line in res.stdout.splitlines()) > 40
+        mine = tmp_path / f"my_{name}.yaml"
+        mine.write_text(res.stdout)
+        assert load_system(mine) == load_system(name)
+        again = fuzzynav("controllers", "show", str(mine))
+        assert again.returncode == 0 and again.stdout == res.stdout
+
+
+def test_names_print_literally_not_as_markup(tmp_path: Path):
+    names = ["[/]", "[red]R1[/red]", ":smile:"]
+    p = tmp_path / "odd.yaml"
+    p.write_text(
+        "name: '[bold]odd[/bold]'\nrobots:\n"
+        f"  - {{name: '{names[0]}', start: [0, 0], target: [30, 0]}}\n"
+        f"  - {{name: '{names[1]}', start: [30, 20], target: [0, 20]}}\n"
+        f"  - {{name: '{names[2]}', start: [0, 60], target: [30, 60]}}\n"
+    )
+    out = tmp_path / "[red]out[/red]"
+    res = fuzzynav("run", str(p), "--out", str(out))
+    assert res.returncode == 0 and "Traceback" not in res.stderr, res.stderr
+    for name in [*names, "[bold]odd[/bold]", f"{out}/"]:
+        assert name in res.stdout, name
+    assert load_run(out).robot_names == tuple(names)
+    res = fuzzynav("plot", str(out))
+    assert res.returncode == 0 and "[bold]odd[/bold]" in res.stdout and str(out) in res.stdout

@@ -26,7 +26,8 @@ def _console(quiet: bool = False) -> Any:
     """
     from rich.console import Console
 
-    return Console(quiet=quiet, highlight=False, markup=False, emoji=False)
+    # soft_wrap: a long line (a path, say) is never broken at the terminal's width.
+    return Console(quiet=quiet, highlight=False, markup=False, emoji=False, soft_wrap=True)
 
 
 class ProgressBar:
@@ -102,7 +103,8 @@ def _outcome_table(metrics: dict[str, Any]) -> Any:
         "min clearance",
         "OA time",
     ):
-        table.add_column(col, justify="left" if col in ("robot", "outcome") else "right")
+        text = col in ("robot", "outcome")
+        table.add_column(col, justify="left" if text else "right", no_wrap=col == "robot")
     for r in metrics["robots"]:
         col = r["collision"]
         outcome = r["outcome"]
