@@ -229,7 +229,7 @@ def cmd_run(args: argparse.Namespace) -> int:
         con.print(notice)
     con.print(f"{'success' if metrics['success'] else 'FAILED'}: files in {out}/")
     for p in [*paths.values(), *figures]:
-        con.print(f"  {p}")
+        con.print(f"  {out / p.name}")
     return 0 if metrics["success"] else 1
 
 

@@ -332,20 +332,20 @@ def run_folder(
         The staging directory cannot be made (read-only place, full disk), or a write
         in the block failed; the error names the file.
     """
-    target = Path(target)
-    if target.is_symlink():
-        target = target.resolve()
+    shown = str(target)
+    # Absolute, so that "." or "runs/.." have a name and a parent to stage beside.
+    target = Path(target).resolve() if Path(target).is_symlink() else Path(os.path.abspath(target))
     if target.exists() and not target.is_dir():
-        raise InputError(str(target), field, "exists and is not a folder")
+        raise InputError(shown, field, "exists and is not a folder")
     _clean_stale(target)
     if target.is_dir() and any(target.iterdir()):
         if not overwrite:
             raise InputError(
-                str(target), field, f"is not empty (an earlier run?); pass {option} to replace it"
+                shown, field, f"is not empty (an earlier run?); pass {option} to replace it"
             )
         if not _is_run_folder(target):
             raise InputError(
-                str(target),
+                shown,
                 field,
                 f"is not a run folder (no {' or '.join(RUN_FILES[:3])}); refusing to replace it",
             )
