@@ -9,7 +9,7 @@ test:
 # The main job: the paper's moving-obstacle experiment on the defaults.
 run:
 	python3 -m pip install -e .
-	fuzzynav run paper-dynamic --out runs/paper-dynamic
+	fuzzynav run paper-dynamic --out runs/paper-dynamic --overwrite
 
 # Regenerate the figures in docs/figures.
 docs:
