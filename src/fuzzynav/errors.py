@@ -24,6 +24,7 @@ from typing import Any
 from pydantic import BaseModel, ValidationError
 
 __all__ = [
+    "MAX_LISTED",
     "FieldError",
     "InputError",
     "did_you_mean",
@@ -32,8 +33,18 @@ __all__ = [
 ]
 
 
-class InputError(Exception):
+#: At most this many further problems are listed in one message; the rest are counted.
+MAX_LISTED = 5
+
+#: The longest field path or reason kept in a message [characters].
+_MAX_PART = 300
+
+
+class InputError(ValueError):
     """A bad input: which file, which field, and why.
+
+    A ``ValueError``, so code that catches bad values (e.g. around
+    :func:`fuzzynav.fuzzy.load_system`) catches it too.
 
     Parameters
     ----------
@@ -45,7 +56,10 @@ class InputError(Exception):
     reason
         What is wrong, in words, on one line.
     others
-        Further ``(field, reason)`` problems found in the same input, if any.
+        Further ``(field, reason)`` problems found in the same input, if any; at most
+        :data:`MAX_LISTED` of them are kept (the rest are counted in ``more``).
+    more
+        How many further problems were found but not described.
 
     Examples
     --------
@@ -53,6 +67,8 @@ class InputError(Exception):
     "my.yaml: robots[0].radus: unknown key; did you mean 'radius'?"
     >>> str(InputError(None, "time_limit", "must be greater than 0, got -1"))
     'time_limit: must be greater than 0, got -1'
+    >>> str(InputError("f", "a", "bad", [("b", "bad")] * 7))
+    'f: a: bad (and 7 more errors: b: bad; b: bad; b: bad; b: bad; b: bad; ... and 2 more)'
     """
 
     def __init__(
@@ -61,24 +77,31 @@ class InputError(Exception):
         field: str,
         reason: str,
         others: Sequence[tuple[str, str]] = (),
+        more: int = 0,
     ) -> None:
-        self.file = file
-        self.field = field
-        self.reason = _one_line(reason)
-        self.others: tuple[tuple[str, str], ...] = tuple((f, _one_line(r)) for f, r in others)
+        self.file = None if file is None else _clip(_one_line(file))
+        self.field = _clip(_one_line(field))
+        self.reason = _clip(_one_line(reason))
+        listed = tuple(others[:MAX_LISTED])
+        self.others: tuple[tuple[str, str], ...] = tuple(
+            (_clip(_one_line(f)), _clip(_one_line(r))) for f, r in listed
+        )
+        self.more = int(more) + len(others) - len(listed)
         super().__init__(str(self))
 
     def __str__(self) -> str:
         parts = [p for p in (self.file, self.field) if p]
         msg = ": ".join([*parts, self.reason])
-        if self.others:
+        n = len(self.others) + self.more
+        if n:
             rest = "; ".join(f"{f}: {r}" if f else r for f, r in self.others)
-            n = len(self.others)
+            if self.more:
+                rest += f"{'; ' if rest else ''}... and {self.more} more"
             msg += f" (and {n} more error{'s' if n > 1 else ''}: {rest})"
         return msg
 
     def __reduce__(self) -> tuple[Any, ...]:
-        return (type(self), (self.file, self.field, self.reason, self.others))
+        return (type(self), (self.file, self.field, self.reason, self.others, self.more))
 
 
 class FieldError(ValueError):
@@ -112,6 +135,8 @@ def did_you_mean(word: str, choices: Iterable[str]) -> str | None:
     True
     """
     choices = list(choices)
+    if len(word) > 100:  # no key is that long; and difflib's time grows with the length
+        return None
     exact = [c for c in choices if c.lower() == word.lower()]
     if exact:
         return exact[0]
@@ -141,7 +166,8 @@ def format_loc(loc: Sequence[int | str], *, last_is_key: bool = False) -> str:
         if isinstance(part, int) and not is_key:
             out += f"[{part}]"
         else:
-            out += f".{part}" if out else str(part)
+            text = str(part) if not isinstance(part, str) or len(part) <= 40 else part[:37] + "..."
+            out += f".{text}" if out else text
     return out
 
 
@@ -155,23 +181,74 @@ def join_field(prefix: str, field: str) -> str:
 
 
 def show(value: Any, limit: int = 40) -> str:
-    """A short YAML-like rendering of a bad input value for a message."""
+    """A short YAML-like rendering of a bad input value for a message.
+
+    At most about ``limit`` characters are ever formatted: a list is rendered item by
+    item until the budget is spent, a long text is cut before it is quoted. So a huge
+    value (a list of a million entries, a 4 MB string) costs no more than a small one.
+
+    Examples
+    --------
+    >>> show([[1, 2]] * 10**6)
+    '[[1, 2], [1, 2], [1, 2], [1, 2], [1, ...'
+    >>> show(float("nan")), show(True), show({"a": 1}), show("x" * 10**7, 12)
+    ('nan', 'true', 'a mapping', "'xxxxxxxx...")
+    """
+    pieces: list[str] = []
+    budget = [limit + 1]  # characters still wanted; stop once the text is too long
+
+    def emit(text: str, scalar: bool = False) -> bool:
+        text = text[: budget[0] + 1]
+        text = _one_line(text) if scalar else text
+        pieces.append(text)
+        budget[0] -= len(text)
+        return budget[0] < 0
+
+    def walk(v: Any) -> bool:  # True: the budget is spent
+        if isinstance(v, list | tuple):
+            opening, closing = ("[", "]") if isinstance(v, list) else ("(", ")")
+            if emit(opening):
+                return True
+            for i, item in enumerate(v):
+                if (i and emit(", ")) or walk(item):
+                    return True
+            if isinstance(v, tuple) and len(v) == 1 and emit(","):
+                return True
+            return emit(closing)
+        return emit(_scalar(v, budget[0] + 2), scalar=True)
+
+    walk(value)
+    text = "".join(pieces)
+    return text if len(text) <= limit else text[: max(limit - 3, 0)] + "..."
+
+
+def _scalar(value: Any, limit: int) -> str:
+    """One scalar as text, formatting at most about ``limit`` characters of it."""
     if isinstance(value, bool):
-        text = "true" if value else "false"
-    elif value is None:
-        text = "null"
-    elif isinstance(value, float) and not math.isfinite(value):
-        text = "nan" if math.isnan(value) else ("inf" if value > 0 else "-inf")
-    elif isinstance(value, dict):
-        text = "a mapping"
-    else:
-        text = repr(value)
-    text = _one_line(text)
-    return text if len(text) <= limit else text[: limit - 3] + "..."
+        return "true" if value else "false"
+    if value is None:
+        return "null"
+    if isinstance(value, float) and not math.isfinite(value):
+        return "nan" if math.isnan(value) else ("inf" if value > 0 else "-inf")
+    if isinstance(value, dict):
+        return "a mapping"
+    if isinstance(value, str | bytes):
+        return repr(value[: limit + 1])[: limit + 2] if len(value) > limit else repr(value)
+    if isinstance(value, int | float):
+        if isinstance(value, int) and value.bit_length() > 3 * max(limit, 4):
+            return f"an integer of about {int(value.bit_length() * 0.30103) + 1} digits"
+        return repr(value)
+    if isinstance(value, set | frozenset):
+        return f"a set of {len(value)}"
+    return f"a {type(value).__name__}"
 
 
 def _one_line(text: str) -> str:
     return " ".join(str(text).split())
+
+
+def _clip(text: str) -> str:
+    return text if len(text) <= _MAX_PART else text[: _MAX_PART - 3] + "..."
 
 
 # -- walking a model along an error location ---------------------------------------------
@@ -221,6 +298,9 @@ def _model_at(model: type[BaseModel], loc: Sequence[int | str]) -> type[BaseMode
 # -- one pydantic error in words --------------------------------------------------------
 
 _MISSING = "required field is missing"
+
+#: How many pydantic errors of one validation are described (the rest only counted).
+_DESCRIBED = 50
 _NUMBER_TYPES = {"float_parsing", "float_type", "int_parsing", "int_type", "number_type"}
 _BOUNDS = {
     "greater_than": ("gt", "must be greater than {}"),
@@ -352,18 +432,27 @@ def from_validation_error(
     ...     print(from_validation_error(e, RobotSpec, "my.yaml"))
     my.yaml: radus: unknown key; did you mean 'radius'?
     """
-    errors: list[dict[str, Any]] = [dict(err) for err in exc.errors()]
+    errors = exc.errors(include_url=False)
     # Unknown keys first: a misspelled key is usually why a field is "missing"; and a
     # field reported missing because its key was misspelled is not reported twice.
-    errors.sort(key=lambda err: err["type"] != "extra_forbidden")
-    problems = [_describe(err, model, prefix) for err in errors]
+    # Only the first few are described (a list of a hundred thousand bad entries has as
+    # many errors); the rest are counted.
+    head: list[dict[str, Any]] = []
+    for unknown in (True, False):
+        for err in errors:
+            if len(head) == _DESCRIBED:
+                break
+            if (err["type"] == "extra_forbidden") is unknown:
+                head.append(dict(err))
+    unseen = len(errors) - len(head)
+    problems = [_describe(err, model, prefix) for err in head]
     suggested = {
         join_field(prefix, format_loc((*err["loc"][:-1], guess)))
-        for err in errors
+        for err in head
         if err["type"] == "extra_forbidden" and (guess := _suggestion(err, model)) is not None
     }
     problems = [(f, r) for f, r in problems if not (r == _MISSING and f in suggested)]
     if not problems:  # pragma: no cover - pydantic always reports at least one
         return InputError(file, prefix, str(exc))
     field, reason = problems[0]
-    return InputError(file, field, reason, problems[1:])
+    return InputError(file, field, reason, problems[1:], more=unseen)

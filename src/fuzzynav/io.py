@@ -32,7 +32,14 @@ import yaml
 from pydantic import BaseModel, ValidationError
 
 from fuzzynav.config import Config
-from fuzzynav.errors import InputError, did_you_mean, from_validation_error, show
+from fuzzynav.errors import (
+    InputError,
+    did_you_mean,
+    format_loc,
+    from_validation_error,
+    join_field,
+    show,
+)
 from fuzzynav.scenario import Scenario
 
 __all__ = [
@@ -43,7 +50,9 @@ __all__ = [
     "dump_scenario",
     "load_config",
     "load_scenario",
+    "load_yaml",
     "parse_yaml",
+    "read_text",
     "save_config",
     "save_scenario",
     "scenario_from_dict",
@@ -117,8 +126,258 @@ _Dumper.add_representer(list, _represent_list)
 _Dumper.add_representer(str, _represent_str)
 
 
+#: The largest YAML file read [bytes]: 4 MiB. A generated scenario of 10,000 robots is
+#: about 1 MiB; the limit stops a huge file before it is parsed.
+MAX_FILE_BYTES = 4 * 1024 * 1024
+
+#: The most YAML nodes (scalars, lists and mappings) a document may hold: twice a
+#: 10,000-robot scenario of the ``circle`` family (150,000). It bounds the work of
+#: building and validating a document.
+MAX_NODES = 300_000
+
+#: The deepest nesting of lists and mappings allowed (a scenario needs 4 levels).
+MAX_DEPTH = 32
+
+#: Above this size a syntax error is reported in libyaml's words, without parsing the
+#: text again with the (slower) pure-Python parser for its clearer message.
+_REPARSE_BYTES = 256 * 1024
+
+
+def read_text(path: str | os.PathLike[str], shown: str | None = None) -> str:
+    """The UTF-8 text of a file of at most :data:`MAX_FILE_BYTES` bytes.
+
+    At most ``MAX_FILE_BYTES + 1`` bytes are read, so a huge file (or a device such as
+    ``/dev/zero``) is refused without reading it all.
+
+    Raises
+    ------
+    InputError
+        A file that is too large or not UTF-8 text (named ``shown``, default ``path``).
+    OSError
+        A file that cannot be opened or read.
+    """
+    shown = os.fspath(path) if shown is None else shown
+    with open(path, "rb") as fh:
+        data = fh.read(MAX_FILE_BYTES + 1)
+    if len(data) > MAX_FILE_BYTES:
+        raise InputError(
+            shown,
+            "",
+            f"the file is larger than {MAX_FILE_BYTES // (1024 * 1024)} MiB "
+            f"({MAX_FILE_BYTES} bytes), the limit for input files",
+        )
+    try:
+        return data.decode("utf-8")
+    except UnicodeDecodeError as exc:
+        raise InputError(shown, "", f"not UTF-8 text ({exc.reason} at byte {exc.start})") from None
+
+
+def _at(mark: Any) -> str:
+    return f"line {mark.line + 1}, column {mark.column + 1}" if mark is not None else "?"
+
+
+_SEQ_TAG = yaml.resolver.BaseResolver.DEFAULT_SEQUENCE_TAG
+_MAP_TAG = yaml.resolver.BaseResolver.DEFAULT_MAPPING_TAG
+_MERGE_TAG = "tag:yaml.org,2002:merge"
+_NO_KEY = object()
+
+
+class _Frame:
+    """An open list or mapping while the document is built; ``path`` is its field."""
+
+    __slots__ = ("is_mapping", "key", "key_mark", "path", "value")
+
+    def __init__(self, value: list[Any] | dict[Any, Any], path: str) -> None:
+        self.value = value
+        self.path = path
+        self.is_mapping = isinstance(value, dict)
+        self.key: Any = _NO_KEY  # a mapping's key waiting for its value
+        self.key_mark: Any = None
+
+    def child(self) -> str:
+        """The field path of the next node inside this collection."""
+        if not self.is_mapping:
+            return join_field(self.path, f"[{len(self.value)}]")
+        if self.key is _NO_KEY:
+            return self.path  # a key: blame the mapping
+        return join_field(self.path, format_loc([str(self.key)], last_is_key=True))
+
+
+def _build(text: str, file: str | None, loader: type[Any]) -> Any:
+    """Build the document from the parser's events, in one pass and without recursion.
+
+    Each event is checked before anything is built from it: no anchors or aliases (so
+    nothing can expand), at most :data:`MAX_DEPTH` levels and :data:`MAX_NODES` nodes, no
+    tags on lists and mappings, and no repeated or unhashable keys. Scalars are resolved
+    and constructed exactly as ``loader`` (a safe loader) would.
+
+    Raises
+    ------
+    InputError
+        On any of these problems.
+    yaml.YAMLError
+        On a syntax error (and a scalar with an unknown tag).
+    """
+    helper = loader("")  # its resolver and scalar constructors
+    stack: list[_Frame] = []
+    root: list[Any] = []
+    nodes = 0
+
+    def add(value: Any, mark: Any) -> None:
+        if not stack:
+            root.append(value)
+            return
+        top = stack[-1]
+        if not top.is_mapping:
+            top.value.append(value)
+        elif top.key is _NO_KEY:
+            try:
+                duplicate = value in top.value
+            except TypeError:
+                raise yaml.constructor.ConstructorError(
+                    None, None, f"unhashable key {show(value)}", mark
+                ) from None
+            if duplicate:
+                raise yaml.constructor.ConstructorError(
+                    None, None, f"duplicate key {show(value, 60)}", mark
+                )
+            top.key, top.key_mark = value, mark
+        else:
+            top.value[top.key] = value
+            top.key = _NO_KEY
+
+    try:
+        for event in yaml.parse(text, Loader=loader):  # a safe loader's parser: events only
+            if isinstance(event, yaml.CollectionEndEvent):
+                done = stack.pop()
+                add(done.value, None)
+                continue
+            if not isinstance(event, yaml.NodeEvent):
+                continue  # stream and document markers
+            field = stack[-1].child() if stack else ""
+            mark = event.start_mark
+            if isinstance(event, yaml.AliasEvent) or event.anchor is not None:
+                kind, sign = (
+                    ("alias", "*") if isinstance(event, yaml.AliasEvent) else ("anchor", "&")
+                )
+                name = str(event.anchor)
+                name = name if len(name) <= 40 else name[:37] + "..."
+                raise InputError(
+                    file,
+                    field,
+                    f"YAML anchors and aliases are not allowed ({kind} '{sign}{name}' at "
+                    f"{_at(mark)}); write the value out in full",
+                )
+            nodes += 1
+            if nodes > MAX_NODES:
+                raise InputError(
+                    file,
+                    field,
+                    f"more than {MAX_NODES:,} YAML values (at {_at(mark)}); "
+                    "the limit for input files",
+                )
+            if isinstance(event, yaml.ScalarEvent):
+                tag = event.tag
+                if tag is None or tag == "!":
+                    tag = helper.resolve(yaml.ScalarNode, event.value, event.implicit)
+                if tag == _MERGE_TAG:
+                    raise InputError(
+                        file, field, f"YAML merge keys (<<) are not allowed (at {_at(mark)})"
+                    )
+                node = yaml.ScalarNode(tag, event.value, mark, event.end_mark, event.style)
+                add(helper.construct_object(node), mark)
+                continue
+            # a list or a mapping starts
+            is_mapping = isinstance(event, yaml.MappingStartEvent)
+            default = _MAP_TAG if is_mapping else _SEQ_TAG
+            if event.tag not in (None, "!", default):
+                raise InputError(
+                    file, field, f"YAML tag {show(event.tag, 60)} is not allowed (at {_at(mark)})"
+                )
+            if len(stack) >= MAX_DEPTH:
+                raise InputError(
+                    file,
+                    field if len(field) <= 60 else field[:57] + "...",
+                    f"lists and mappings nested more than {MAX_DEPTH} levels deep (at {_at(mark)})",
+                )
+            stack.append(_Frame({} if is_mapping else [], field))
+    except (ValueError, OverflowError) as exc:
+        if isinstance(exc, InputError):
+            raise
+        # e.g. an integer of more than 4300 digits (Python's int() refuses it)
+        raise InputError(file, "", f"unreadable YAML value: {show(str(exc), 120)}") from None
+    finally:
+        helper.dispose()
+    return root[0] if root else None
+
+
+def load_yaml(text: str, file: str | None = None) -> Any:
+    """Parse one YAML document strictly: the one YAML reader of every fuzzynav input.
+
+    Scenarios, configurations, bench suites and fuzzy systems all come through here.
+    Only plain data is read (a safe loader), and, checked before anything is built:
+
+    - at most :data:`MAX_FILE_BYTES` of text (see :func:`read_text` for files);
+    - no anchors or aliases (``&a``, ``*a``, ``<<: *a``), so a few hundred bytes cannot
+      expand into gigabytes (the "billion laughs");
+    - at most :data:`MAX_DEPTH` levels of nesting and :data:`MAX_NODES` values;
+    - no mapping repeats a key (YAML itself silently keeps the last one).
+
+    Parameters
+    ----------
+    text
+        The YAML document.
+    file
+        Where it came from, for error messages.
+
+    Returns
+    -------
+    Any
+        The document: dicts, lists, strings, numbers, booleans and None.
+
+    Raises
+    ------
+    InputError
+        On any of the problems above or a syntax error (with line and column).
+
+    Examples
+    --------
+    >>> load_yaml("[1, two]")
+    [1, 'two']
+    >>> try:
+    ...     load_yaml("a: &x [1]\\nb: *x\\n", "x.yaml")
+    ... except InputError as err:
+    ...     print(err.field, "|", err.reason.split(";")[0])
+    a | YAML anchors and aliases are not allowed (anchor '&x' at line 1, column 4)
+    """
+    if len(text) > MAX_FILE_BYTES:  # characters: at least as many bytes
+        raise InputError(
+            file, "", f"the text is larger than the limit of {MAX_FILE_BYTES} bytes for input"
+        )
+    if _FastLoader is not None:
+        try:
+            return _build(text, file, _FastLoader)
+        except yaml.YAMLError as exc:
+            if len(text) > _REPARSE_BYTES:
+                raise _syntax_error(exc, file) from None
+            # else parse again below, for the pure-Python loader's message
+    try:
+        return _build(text, file, _Loader)
+    except yaml.YAMLError as exc:
+        raise _syntax_error(exc, file) from None
+
+
+def _syntax_error(exc: yaml.YAMLError, file: str | None) -> InputError:
+    if isinstance(exc, yaml.MarkedYAMLError):
+        mark = exc.problem_mark or exc.context_mark
+        where = f" at {_at(mark)}" if mark else ""
+        problem = exc.problem or exc.context or "invalid YAML"
+        return InputError(file, "", f"YAML syntax error{where}: {problem}")
+    return InputError(file, "", f"YAML syntax error: {exc}")
+
+
 def parse_yaml(text: str, file: str | None = None) -> dict[str, Any]:
-    """Parse YAML text whose top level must be a mapping.
+    """Parse YAML text (strictly, see :func:`load_yaml`) whose top level must be a mapping.
 
     Parameters
     ----------
@@ -135,8 +394,8 @@ def parse_yaml(text: str, file: str | None = None) -> dict[str, Any]:
     Raises
     ------
     InputError
-        On a syntax error (with line and column), a duplicate key, or a top level
-        that is not a mapping.
+        On a syntax error (with line and column), a duplicate key, an anchor or alias,
+        too deep or too large a document, or a top level that is not a mapping.
 
     Examples
     --------
@@ -148,21 +407,7 @@ def parse_yaml(text: str, file: str | None = None) -> dict[str, Any]:
     ...     print(err)
     x.yaml: YAML syntax error at line 1, column 9: expected ',' or ']', but got '<stream end>'
     """
-    if _FastLoader is not None:
-        try:
-            return _top_mapping(yaml.load(text, Loader=_FastLoader), file)  # a safe loader
-        except yaml.YAMLError:
-            pass  # parse again below, for the pure-Python loader's message
-    try:
-        data = yaml.load(text, Loader=_Loader)  # _Loader is a SafeLoader
-    except yaml.MarkedYAMLError as exc:
-        mark = exc.problem_mark or exc.context_mark
-        where = f" at line {mark.line + 1}, column {mark.column + 1}" if mark else ""
-        problem = exc.problem or exc.context or "invalid YAML"
-        raise InputError(file, "", f"YAML syntax error{where}: {problem}") from None
-    except yaml.YAMLError as exc:
-        raise InputError(file, "", f"YAML syntax error: {exc}") from None
-    return _top_mapping(data, file)
+    return _top_mapping(load_yaml(text, file), file)
 
 
 def _top_mapping(data: Any, file: str | None) -> dict[str, Any]:
@@ -231,9 +476,7 @@ def _read(name_or_path: str | os.PathLike[str], kind: str) -> tuple[str, str, st
             )
         raise InputError(shown, "", "file not found")
     try:
-        text = path.read_text(encoding="utf-8")
-    except UnicodeDecodeError as exc:
-        raise InputError(shown, "", f"not UTF-8 text ({exc.reason} at byte {exc.start})") from None
+        text = read_text(path, shown)
     except OSError as exc:
         raise InputError(shown, "", f"cannot read the file: {exc.strerror or exc}") from None
     return shown, path.stem, text
