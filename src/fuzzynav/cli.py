@@ -306,14 +306,14 @@ def _yaml_scalar(value: Any) -> str:
 
 def _param(text: str) -> tuple[str, Any]:
     """``key=value`` of ``--param``; the value is read as a YAML scalar (8, 0.5, null)."""
-    import yaml
+    from fuzzynav.io import load_yaml
 
     key, sep, raw = text.partition("=")
     if not sep or not key.strip():
         raise argparse.ArgumentTypeError(f"expected key=value, got {text!r}")
     try:
-        value = yaml.safe_load(raw) if raw.strip() else None
-    except yaml.YAMLError:
+        value = load_yaml(raw) if raw.strip() else None  # the one strict YAML reader
+    except InputError:
         raise argparse.ArgumentTypeError(f"{key}: not a YAML scalar: {raw!r}") from None
     if isinstance(value, list | dict):
         raise argparse.ArgumentTypeError(f"{key}: expected a single value, got {raw!r}")

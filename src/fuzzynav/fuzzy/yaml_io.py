@@ -21,6 +21,7 @@ from typing import Any
 
 import yaml
 
+from fuzzynav.errors import InputError
 from fuzzynav.fuzzy.system import FuzzySystem
 
 __all__ = ["builtin_systems", "dump_system", "load_system", "parse_system", "save_system"]
@@ -47,11 +48,14 @@ def load_system(name_or_path: str | os.PathLike[str]) -> FuzzySystem:
 
     Raises
     ------
-    ValueError
-        Unknown packaged name, invalid YAML, or an invalid definition; the message
-        starts with the file.
+    InputError
+        (a ``ValueError``) Unknown packaged name, invalid YAML, or an invalid
+        definition; the message starts with the file. The YAML is read by the one strict
+        reader of every fuzzynav input (:func:`fuzzynav.io.load_yaml`): no duplicate
+        keys (a repeated rule row is an error, not a silent overwrite), no anchors or
+        aliases, bounded depth and size.
     FileNotFoundError
-        A path that does not exist.
+        A path that does not exist (any ``OSError`` of reading the file).
 
     Examples
     --------
@@ -73,15 +77,32 @@ def _load_packaged(name: str) -> FuzzySystem:
 
 
 def parse_system(text: str, source: str = "<string>") -> FuzzySystem:
-    """Build a fuzzy system from YAML text (``source`` names it in error messages)."""
+    """Build a fuzzy system from YAML text (``source`` names it in error messages).
+
+    Raises
+    ------
+    InputError
+        Invalid YAML (``invalid YAML: ...``) or an invalid definition.
+
+    Examples
+    --------
+    >>> try:
+    ...     parse_system("name: x\\nname: y\\n", "c.yaml")
+    ... except InputError as err:
+    ...     print(err.file, "|", err.reason)
+    c.yaml | invalid YAML: syntax error at line 2, column 1: duplicate key 'name'
+    """
+    from fuzzynav.io import load_yaml
+
     try:
-        data = yaml.safe_load(text)
-    except yaml.YAMLError as exc:
-        raise ValueError(f"{source}: invalid YAML: {' '.join(str(exc).split())}") from exc
+        data = load_yaml(text, source)
+    except InputError as exc:
+        reason = "invalid YAML: " + exc.reason.removeprefix("YAML ")
+        raise InputError(source, exc.field, reason, exc.others, exc.more) from None
     try:
         return FuzzySystem.from_dict(data)
-    except ValueError as exc:
-        raise ValueError(f"{source}: {exc}") from exc
+    except (ValueError, TypeError) as exc:
+        raise InputError(source, "", str(exc)) from None
 
 
 def dump_system(system: FuzzySystem) -> str:
@@ -129,18 +150,22 @@ def _is_name(name_or_path: str | os.PathLike[str]) -> bool:
 
 
 def _read(name_or_path: str | os.PathLike[str]) -> tuple[str, str]:
+    from fuzzynav.io import read_text
+
     s = os.fspath(name_or_path)
     if _is_name(name_or_path):
         names = builtin_systems()
         if s not in names:
-            raise ValueError(
+            raise InputError(
+                s,
+                "",
                 f"unknown built-in fuzzy system {s!r}; built-in: {', '.join(names)} "
-                "(or give the path of a YAML file)"
+                "(or give the path of a YAML file)",
             )
         res = resources.files("fuzzynav") / "data" / "controllers" / f"{s}.yaml"
         return res.read_text(encoding="utf-8"), s
     path = Path(s)
-    return path.read_text(encoding="utf-8"), str(path)
+    return read_text(path), str(path)
 
 
 class _Dumper(yaml.SafeDumper):

@@ -32,7 +32,7 @@ outputs:
   - name: v_L
     unit: fraction of v_max
     universe: [-1, 1]
-    terms: &wheel_terms
+    terms:
       NB: [-1, -1, -0.5]
       NS: [-1, -0.5, 0]
       Z: [-0.5, 0, 0.5]
@@ -41,7 +41,12 @@ outputs:
   - name: v_R
     unit: fraction of v_max
     universe: [-1, 1]
-    terms: *wheel_terms
+    terms:  # the same terms as v_L
+      NB: [-1, -1, -0.5]
+      NS: [-1, -0.5, 0]
+      Z: [-0.5, 0, 0.5]
+      PS: [0, 0.5, 1]
+      PB: [0.5, 1, 1]
 rules:
   # IF D is <row> AND Psi is <column> THEN v_L is <cell>
   v_L:
