@@ -208,7 +208,7 @@ def test_config_unknown_key_top_level() -> None:
 
 
 def test_config_bad_values() -> None:
-    with pytest.raises(InputError, match=r"^dt: must be greater than 0, got 0$"):
+    with pytest.raises(InputError, match=r"^dt: must be at least 0.001, got 0$"):
         config_from_dict({"dt": 0})
     with pytest.raises(InputError, match=r"^sensors.dropout: must be less than 1, got 1$"):
         config_from_dict({"sensors": {"dropout": 1}})

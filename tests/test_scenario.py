@@ -88,7 +88,7 @@ def test_several_errors_stay_on_one_line() -> None:
     err = rejected(
         scenario(robots=[robot(radius=-1), robot("R2", start=[1, math.inf])]),
         "robots[0].radius",
-        "greater than 0",
+        "must be at least 0.001",
     )
     assert err.others == (("robots[1].start[1]", "must be finite, got inf"),)
     assert "(and 1 more error: robots[1].start[1]: must be finite, got inf)" in str(err)
@@ -245,15 +245,15 @@ def test_non_finite_anywhere(data: dict[str, Any], field: str) -> None:
 # -- bounds ----------------------------------------------------------------------------------
 
 
-@pytest.mark.parametrize("bad", [0, -1])
+@pytest.mark.parametrize("bad", [0, -1, 0.0009])
 def test_radius_must_be_positive(bad: float) -> None:
-    rejected(scenario(robots=[robot(radius=bad)]), "robots[0].radius", f"greater than 0, got {bad}")
+    rejected(scenario(robots=[robot(radius=bad)]), "robots[0].radius", f"at least 0.001, got {bad}")
 
 
 @pytest.mark.parametrize("bad", [0, -2.5])
 def test_obstacle_radius_must_be_positive(bad: float) -> None:
     data = scenario(static_obstacles=[{"name": "O1", "center": [80, 10], "radius": bad}])
-    rejected(data, "static_obstacles[0].radius", "must be greater than 0")
+    rejected(data, "static_obstacles[0].radius", "must be at least 0.001")
     rejected(scenario(moving_obstacles=[moving(radius=bad)]), "moving_obstacles[0].radius", "0")
 
 

@@ -15,9 +15,29 @@ from typing import Any
 from pydantic import BaseModel, ConfigDict, Field, ValidationInfo, field_validator
 from pydantic_core import PydanticCustomError
 
+#: The largest magnitude of any number in a configuration (``robot.accel_max`` may also
+#: be ``.inf``): far beyond any real robot, and small enough that no product of two
+#: parameters overflows.
+MAGNITUDE_MAX = 1e6
+
+#: The shortest control period ``dt`` [s]; a run has ``time_limit / dt`` ticks.
+DT_MIN = 1e-3
+
 
 class _Frozen(BaseModel):
     model_config = ConfigDict(extra="forbid", frozen=True, allow_inf_nan=False)
+
+    @field_validator("*", mode="after")
+    @classmethod
+    def _within_range(cls, value: Any) -> Any:
+        if isinstance(value, float) and math.isfinite(value) and abs(value) > MAGNITUDE_MAX:
+            raise PydanticCustomError(
+                "out_of_range",
+                "must be between -{limit} and {limit} (the valid range of configuration "
+                "numbers, docs/scenarios.md), got {value}",
+                {"limit": "1e6", "value": f"{value:.6g}"},
+            )
+        return value
 
     @field_validator("*", mode="before")
     @classmethod
@@ -159,7 +179,7 @@ class Config(_Frozen):
 
     name: str = "default"
     description: str = ""
-    dt: float = Field(0.1, gt=0, description="control period = sensor period [s]")
+    dt: float = Field(0.1, ge=DT_MIN, description="control period = sensor period [s]")
     robot: RobotParams = RobotParams()
     sensors: SensorParams = SensorParams()
     navigator: NavigatorParams = NavigatorParams()

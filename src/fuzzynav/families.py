@@ -364,8 +364,11 @@ def _scenario(fam: _Family, seed: int, values: dict[str, Any], layout: Layout) -
     }
     try:
         return Scenario.model_validate(data)
-    except ValidationError as exc:  # pragma: no cover - a bug in a family, not bad input
-        raise RuntimeError(f"family {fam.name!r} made an invalid scenario: {exc}") from exc
+    except ValidationError as exc:  # e.g. parameters that put a coordinate beyond 1e6
+        from fuzzynav.errors import from_validation_error
+
+        why = from_validation_error(exc, Scenario)
+        raise FamilyError(fam.name, "", f"the generated scenario is invalid: {why}") from None
 
 
 def _show(v: Any) -> str:

@@ -22,6 +22,7 @@ True
 
 from __future__ import annotations
 
+import math
 import os
 from importlib import resources
 from importlib.resources.abc import Traversable
@@ -48,6 +49,7 @@ __all__ = [
     "config_from_dict",
     "dump_config",
     "dump_scenario",
+    "json_safe",
     "load_config",
     "load_scenario",
     "load_yaml",
@@ -646,6 +648,30 @@ def builtin_configs() -> dict[str, str]:
 
 
 # -- out -------------------------------------------------------------------------------------
+
+
+def json_safe(value: Any) -> Any:
+    """``value`` with every non-finite number (NaN, ±infinity) replaced by ``None``.
+
+    JSON has no infinity or NaN (Python's ``json`` would write the invalid ``Infinity`` /
+    ``NaN``, or refuse with ``allow_nan=False``); the metrics files write ``null`` for
+    them. Mappings, lists and tuples are walked (tuples become lists); numpy scalars
+    become Python numbers; anything else is returned as it is.
+
+    Examples
+    --------
+    >>> json_safe({"a": float("inf"), "b": [1.5, float("nan")], "c": "x"})
+    {'a': None, 'b': [1.5, None], 'c': 'x'}
+    """
+    if isinstance(value, dict):
+        return {k: json_safe(v) for k, v in value.items()}
+    if isinstance(value, list | tuple):
+        return [json_safe(v) for v in value]
+    if hasattr(value, "dtype") and hasattr(value, "item") and getattr(value, "ndim", 1) == 0:
+        value = value.item()  # a numpy scalar
+    if isinstance(value, float) and not math.isfinite(value):
+        return None
+    return value
 
 
 def _plain(value: Any) -> Any:

@@ -4,7 +4,8 @@ Layout of a run directory::
 
     log.parquet        one row per (tick, robot): poses, wheels, readings, R, Phi, branch, ...
     obstacles.parquet  one row per (tick, moving obstacle): centre
-    metrics.json       per-robot outcomes and metrics (SPEC §10) and the events
+    metrics.json       per-robot outcomes and metrics (SPEC §10) and the events (strict JSON:
+                       a non-finite number, NaN or ±infinity, is written as null)
     scenario.yaml      the scenario as run
     config.yaml        the configuration as run
     paths.png, wheels.png   the paper's figures (written by the CLI)
@@ -150,7 +151,7 @@ def _json_default(o: Any) -> Any:
 
 def save_run(traj: Trajectory, out_dir: Path) -> dict[str, Path]:
     """Write the run directory (see module docstring) and return the paths written."""
-    from fuzzynav.io import dump_config, dump_scenario
+    from fuzzynav.io import dump_config, dump_scenario, json_safe
 
     out = Path(out_dir)
     out.mkdir(parents=True, exist_ok=True)
@@ -171,7 +172,7 @@ def save_run(traj: Trajectory, out_dir: Path) -> dict[str, Path]:
     atomic_write(paths["log"], lambda p: pq.write_table(table, p, compression="zstd"))
     obstacles = _obstacle_table(traj)
     atomic_write(paths["obstacles"], lambda p: pq.write_table(obstacles, p, compression="zstd"))
-    metrics = traj.metrics() | {"events": _events_json(traj)}
+    metrics = json_safe(traj.metrics() | {"events": _events_json(traj)})  # inf, NaN: null
     with atomic_open(paths["metrics"]) as fh:
         json.dump(metrics, fh, indent=2, default=_json_default, allow_nan=False)
         fh.write("\n")

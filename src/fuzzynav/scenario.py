@@ -18,6 +18,7 @@ from collections.abc import Iterator
 from typing import Annotated, Any
 
 from pydantic import (
+    AfterValidator,
     BaseModel,
     BeforeValidator,
     ConfigDict,
@@ -30,6 +31,9 @@ from fuzzynav.errors import FieldError
 from fuzzynav.geometry import point_segment_distance as _segment_distances
 
 __all__ = [
+    "MAGNITUDE_MAX",
+    "RADIUS_MIN",
+    "TIME_LIMIT_MAX",
     "ArenaSpec",
     "Count",
     "MovingObstacleSpec",
@@ -44,10 +48,36 @@ __all__ = [
 ]
 
 
+#: The largest magnitude of any number in a scenario: coordinates [units], lengths and
+#: radii [units], headings [deg], speeds [x v_max]. Far beyond any real layout (the paper's
+#: arena is 100 units; a 10,000-robot circle is 40,000 across), and small enough that
+#: squared distances and positions stay exact to ~1e-10 units (1e308 overflowed).
+MAGNITUDE_MAX = 1e6
+
+#: The smallest radius of a robot or an obstacle [units]: distances are divided by
+#: radii (the TO-FLC's distance input is in robot radii), which must stay finite.
+RADIUS_MIN = 1e-3
+
+#: The longest ``time_limit`` [s]: 10^6 ticks at the default dt of 0.1 s (the run's log
+#: is allocated for the whole time limit).
+TIME_LIMIT_MAX = 1e5
+
+
 def _not_bool_float(value: Any) -> Any:
     # pydantic's lax mode reads true/false as 1.0/0.0; in YAML that is always a mistake.
     if isinstance(value, bool):
         raise PydanticCustomError("float_type", "Input should be a valid number")
+    return value
+
+
+def _within_range(value: float) -> float:
+    if abs(value) > MAGNITUDE_MAX:  # NaN and infinity are refused before (allow_inf_nan)
+        raise PydanticCustomError(
+            "out_of_range",
+            "must be between -{limit} and {limit} (the valid range of scenario numbers, "
+            "docs/scenarios.md), got {value}",
+            {"limit": "1e6", "value": f"{value:.6g}"},
+        )
     return value
 
 
@@ -57,8 +87,12 @@ def _not_bool_int(value: Any) -> Any:
     return value
 
 
-Number = Annotated[float, BeforeValidator(_not_bool_float)]
-"""A finite real number (``true``/``false`` are refused; NaN and infinity by the models)."""
+Number = Annotated[float, BeforeValidator(_not_bool_float), AfterValidator(_within_range)]
+"""A finite real number within ``±MAGNITUDE_MAX`` (``true``/``false`` are refused; NaN and
+infinity by the models)."""
+
+Radius = Annotated[Number, Field(ge=RADIUS_MIN)]
+"""A radius [units], at least ``RADIUS_MIN``."""
 
 Point = tuple[Number, Number]
 """A point ``(x, y)`` [units, world frame]; YAML writes it as ``[x, y]``."""
@@ -85,7 +119,7 @@ class RobotSpec(_Frozen):
         description="initial heading [deg, CCW from +x]; default: towards the target "
         '(the paper: "the robot will move ahead with the direction towards the target")',
     )
-    radius: Number = Field(4.0, gt=0, description="body radius r [units]")
+    radius: Radius = Field(4.0, description="body radius r [units]")
 
     @property
     def initial_heading_rad(self) -> float:
@@ -100,7 +134,7 @@ class StaticObstacleSpec(_Frozen):
 
     name: Name
     center: Point = Field(description="centre [units, world frame]")
-    radius: Number = Field(gt=0, description="radius [units]")
+    radius: Radius = Field(description="radius [units]")
 
 
 class MovingObstacleSpec(_Frozen):
@@ -113,7 +147,7 @@ class MovingObstacleSpec(_Frozen):
     """
 
     name: Name
-    radius: Number = Field(gt=0, description="radius [units]")
+    radius: Radius = Field(description="radius [units]")
     vertices: list[Point] = Field(min_length=2, description="polyline vertices [units]")
     speeds: list[Annotated[Number, Field(gt=0)]] = Field(
         min_length=1, description="speed per segment [multiples of v_max]"
@@ -279,8 +313,12 @@ class Scenario(_Frozen):
         description="true when (part of) the layout is a reconstruction, not given by the paper",
     )
     arena: ArenaSpec = ArenaSpec()
-    time_limit: Number = Field(150.0, gt=0, description="simulated time limit [s]")
-    seed: Count = Field(0, ge=0, description="default seed of the run's random streams")
+    time_limit: Number = Field(
+        150.0, gt=0, le=TIME_LIMIT_MAX, description="simulated time limit [s]"
+    )
+    seed: Count = Field(
+        0, ge=0, le=2**63 - 1, description="default seed of the run's random streams"
+    )
     robots: list[RobotSpec] = Field(min_length=1)
     static_obstacles: list[StaticObstacleSpec] = []
     moving_obstacles: list[MovingObstacleSpec] = []
