@@ -144,7 +144,9 @@ def mutate(data: st.DataObject, value: Any) -> Any:
     elif op == "wrap":
         parent[key] = [node]
     elif op == "scale" and isinstance(node, int | float) and not isinstance(node, bool):
-        parent[key] = float(min(max(node, -1e308), 1e308)) * data.draw(st.sampled_from([-1, 0, 1e-300, 1.0000001e6, 1e300]))
+        parent[key] = float(min(max(node, -1e308), 1e308)) * data.draw(
+            st.sampled_from([-1, 0, 1e-300, 1.0000001e6, 1e300])
+        )
     elif op == "extreme":
         parent[key] = data.draw(st.sampled_from([10**400, 2**63, 1e308, -1e308, 5e-324, 1e6]))
     return root[0]
