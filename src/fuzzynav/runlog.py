@@ -5,6 +5,7 @@ Layout of a run directory::
     log.parquet        one row per (tick, robot): poses, wheels, readings, R, Phi, branch, ...
     obstacles.parquet  one row per (tick, moving obstacle): centre
     metrics.json       per-robot outcomes and metrics (SPEC §10), the controller, the events
+                       (strict JSON: a non-finite number, NaN or ±infinity, is written as null)
     scenario.yaml      the scenario as run
     config.yaml        the configuration as run
     paths.png, wheels.png   the paper's figures (written by the CLI)
@@ -388,7 +389,7 @@ def write_run(
 
     ``progress(done, total)`` is called after each file, if given.
     """
-    from fuzzynav.io import dump_config, dump_scenario
+    from fuzzynav.io import dump_config, dump_scenario, json_safe
 
     header = _HEADER.format(run_id=folder.run_id, controller=traj.controller)
     meta = {
@@ -405,7 +406,9 @@ def write_run(
         return lambda p: p.write_text(header + body, encoding="utf-8")
 
     def metrics_json(p: Path) -> None:
-        metrics = _run_metrics(traj) | {"run_id": folder.run_id, "events": _events_json(traj)}
+        metrics = json_safe(  # inf, NaN: null
+            _run_metrics(traj) | {"run_id": folder.run_id, "events": _events_json(traj)}
+        )
         with open(p, "w") as fh:
             json.dump(metrics, fh, indent=2, default=_json_default, allow_nan=False)
             fh.write("\n")
