@@ -36,7 +36,7 @@ robots:
 ENDLESS = """\
 name: endless
 arena: {width: 1000000, height: 100}
-time_limit: 1000000
+time_limit: 100000  # the largest allowed: 10**6 ticks
 robots:
   - {name: R1, start: [10, 50], target: [999990, 50]}
 """
