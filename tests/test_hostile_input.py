@@ -367,10 +367,13 @@ def test_configuration_ranges(tmp_path: Path, text: str, field: str) -> None:
 def test_metrics_json_writes_null_for_non_finite_numbers(small: Path, tmp_path: Path) -> None:
     from fuzzynav.runlog import load_run, save_run
     from fuzzynav.simulate import run
-    from fuzzynav.trajectory import Event
 
     traj = run(load_scenario(small), seed=0)
-    odd = dataclasses.replace(traj, events=(Event(time=math.inf, robot="R1", kind="arrived"),))
+    # an odometry estimate gone to infinity makes the odometry error infinite
+    odom = traj.odom.copy()
+    odom[-1, 0, 0] = math.inf
+    odd = dataclasses.replace(traj, odom=odom)
+    assert odd.metrics()["robots"][0]["max_odometry_error"] == math.inf
     save_run(odd, tmp_path / "run")  # json.dump(allow_nan=False) refused inf before
     text = (tmp_path / "run" / "metrics.json").read_text()
 
@@ -378,6 +381,6 @@ def test_metrics_json_writes_null_for_non_finite_numbers(small: Path, tmp_path: 
         raise ValueError(word)
 
     metrics = json.loads(text, parse_constant=refuse)  # no Infinity / NaN in the file
-    assert metrics["events"][0]["time"] is None
+    assert metrics["robots"][0]["max_odometry_error"] is None
     back = load_run(tmp_path / "run")
-    assert back.events[0].robot == "R1" and back.events[0].time is None
+    assert back.events == traj.events
