@@ -25,6 +25,7 @@ from shapely.geometry import LineString, Point, Polygon
 from fuzzynav.config import Config
 from fuzzynav.errors import InputError
 from fuzzynav.families import (
+    DENSITY_MAX,
     SPARE,
     FamilyError,
     family_description,
@@ -105,6 +106,54 @@ def test_every_family_is_valid_and_round_trips_through_yaml_for_200_seeds(family
         assert again == s, (family, seed)
         assert dump_scenario(again) == text
         _check_promises(s, family, seed)
+
+
+#: The extremes of every family's documented parameter range (the grids of the standard
+#: suite, docs/benchmark.md; density up to DENSITY_MAX) and how many seeds each must place.
+EXTREMES = [
+    ("random", {"density": DENSITY_MAX}, 200),
+    ("random", {"density": 0.04}, 25),
+    ("random", {"density": 0.0}, 10),
+    ("circle", {"n": 4}, 25),
+    ("circle", {"n": 12}, 25),
+    ("moving", {"m": 2}, 25),
+    ("moving", {"m": 6}, 25),
+    ("random-walk", {"m": 2}, 25),
+    ("random-walk", {"m": 4}, 25),
+    ("polygons", {"k": 3}, 25),
+    ("polygons", {"k": 6}, 25),
+    ("corridor", {"n": 2}, 25),
+    ("corridor", {"n": 6}, 25),
+    ("crossing", {"streams": 2, "per_stream": 3}, 25),
+    ("crossing", {"streams": 4, "per_stream": 3}, 25),
+]
+
+
+@pytest.mark.parametrize(("family", "params", "seeds"), EXTREMES)
+def test_every_seed_places_at_the_extremes_of_the_documented_ranges(family, params, seeds):
+    """No error rows: every seed gives a valid scenario with every body asked for. Before
+    the fallback, ``random`` at density 0.2 failed on 20 of the first 300 seeds (8, 59,
+    89, 94, 101, ...: 19 of 20 disks); seed 8 left 7 error rows in the standard suite."""
+    for seed in range(seeds):
+        s = generate(family, seed, **params)
+        _check_promises(s, family, seed)
+        if family == "random":
+            mean_area = math.pi * (9 + 24 + 64) / 3  # E[R^2] for R uniform in [3, 8]
+            assert len(s.static_obstacles) == round(params["density"] * 100 * 100 / mean_area)
+            disks = s.static_obstacles
+            for i, a in enumerate(disks):  # room for a robot between any two disks
+                assert 3.0 <= a.radius <= 8.0
+                for b in disks[:i]:
+                    assert math.dist(a.center, b.center) - a.radius - b.radius >= 8 + SPARE - 1e-9
+
+
+def test_the_fallback_placement_is_deterministic_per_seed():
+    """Seeds 8 and 59 at density 0.2 need the grid fallback; it draws from the seed's
+    stream only, so the same seed gives the same file."""
+    for seed in (8, 59):
+        s = generate("random", seed, density=0.2)
+        assert dump_scenario(s) == dump_scenario(generate("random", seed, density=0.2))
+        assert len(s.static_obstacles) == 20
 
 
 @pytest.mark.parametrize("family", FAMILIES)
@@ -290,8 +339,9 @@ def test_crossing_streams_are_perpendicular_columns(streams: int):
         ("circle", 0, {"n": 0}, "n", "must be at least 1"),
         ("circle", 0, {"n": 60}, "n", "do not fit on a circle"),
         ("circle", -1, {}, "seed", "whole number >= 0"),
-        ("random", 0, {"density": 0.5}, "density", "too dense"),
-        ("random", 0, {"k": 200}, "k", "too dense"),
+        ("random", 0, {"density": 0.5}, "density", "must be between 0 and 0.2"),
+        ("random", 0, {"density": 0.21}, "density", "must be between 0 and 0.2"),
+        ("random", 0, {"k": 200}, "k", "at most 60 fit in the box (too dense)"),
         ("random", 0, {"radius_min": 9.0}, "radius_min", "must not exceed radius_max"),
         ("random", 0, {"min_distance": 500.0}, "min_distance", "no two points"),
         ("moving", 0, {"m": 2, "radius_min": 30.0, "radius_max": 30.0}, "m", "too crowded"),
@@ -378,7 +428,8 @@ def test_cli_lists_the_families_and_their_parameters():
         (("circle", "-p", "nn=3"), "circle: --param nn: unknown parameter; did you mean 'n'?"),
         (("circle", "-p", "n=abc"), "circle: --param n: expected a whole number, got 'abc'"),
         (("circle", "-p", "n=0"), "circle: --param n: must be at least 1, got 0"),
-        (("random", "-p", "density=0.5"), "random: --param density: could place only"),
+        (("random", "-p", "density=0.5"), "random: --param density: must be between 0 and 0.2"),
+        (("random", "-p", "k=200"), "random: --param k: 200 static disks asked, at most 60 fit"),
         (("circle", "-p", "n=3", "-p", "n=4"), "circle: --param n: given twice"),
         (("circle", "-p", "n"), "expected key=value"),
         (("circle", "--seed", "-2"), "--seed: must be at least 0"),

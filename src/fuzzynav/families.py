@@ -64,6 +64,7 @@ from dataclasses import dataclass, field
 from typing import Any
 
 import numpy as np
+from numpy.typing import NDArray
 from pydantic import ValidationError
 
 from fuzzynav.config import Config
@@ -73,6 +74,7 @@ from fuzzynav.metrics import time_limit_for
 from fuzzynav.scenario import PolygonObstacleSpec, RobotSpec, Scenario
 
 __all__ = [
+    "DENSITY_MAX",
     "SPARE",
     "FamilyError",
     "Layout",
@@ -96,6 +98,7 @@ _ROBOT_RADIUS: float = RobotSpec.model_fields["radius"].default
 _DECIMALS = 3
 
 XY = tuple[float, float]
+FloatArray = NDArray[np.float64]
 
 
 class FamilyError(ValueError):
@@ -591,12 +594,15 @@ def random_disks(
     Parameters: ``n`` robots with starts and targets in the ``size`` x ``size`` box,
     each target at least ``min_distance`` from its start; static disks of radius
     uniform in [``radius_min``, ``radius_max``], as many as cover a fraction
-    ``density`` of the box on average (``round(density size^2 / (pi E[R^2]))``), or
-    exactly ``k`` when ``k`` is given (then ``density`` is not used).
+    ``density`` (at most :data:`DENSITY_MAX`) of the box on average (``round(density
+    size^2 / (pi E[R^2]))``), or exactly ``k`` when ``k`` is given (then ``density`` is
+    not used). A count that cannot fit (more than a hexagonal packing of the disks'
+    spacing allows) is refused before anything is drawn; below that the placement falls
+    back on a grid and restarts (:func:`_place_disks`) before it gives up.
     """
     check = _Check("random")
     _check_common(check, n=n, robot_radius=robot_radius, size=size)
-    check.between("density", density, 0.0, 0.5)
+    check.between("density", density, 0.0, DENSITY_MAX)
     check.positive("radius_min", radius_min)
     check.ordered("radius_min", radius_min, "radius_max", radius_max)
     check.at_least("min_distance", min_distance, 0.0)
@@ -607,11 +613,30 @@ def random_disks(
         mean_area = math.pi * (radius_min**2 + radius_min * radius_max + radius_max**2) / 3
         count, param = round(density * size * size / mean_area), "density"
     r = robot_radius
+    # no more centres fit, 2 radius_min + 2 r + SPARE apart, than a hexagonal packing of
+    # their half-spacing disks in the box grown by that spacing
+    sep = 2 * radius_min + 2 * r + SPARE
+    most = math.floor(2 * (size + sep) ** 2 / (math.sqrt(3) * sep**2))
+    if count > most:
+        raise check.fail(
+            param, f"{count} static disks asked, at most {most} fit in the box (too dense)"
+        )
     pairs = _box_pairs(streams.robots, check, n, r, size, min_distance)
     disks = _place_disks(
         streams.obstacles, check, count, param, (radius_min, radius_max), size, pairs, r
     )
     return Layout(robots=pairs, robot_radius=r, arena=(size, size), static=disks)
+
+
+#: Spacing [units] of the grid of candidate centres :func:`_place_disks` falls back on.
+_FALLBACK_GRID = 0.5
+
+#: Times :func:`_place_disks` starts the whole placement again before it gives up.
+RESTARTS = 10
+
+#: Densest ``random`` layout accepted: the benchmark's densest; with the default radii,
+#: box and robots every seed places (tests/test_families.py checks 250 seeds).
+DENSITY_MAX = 0.2
 
 
 def _place_disks(
@@ -624,23 +649,94 @@ def _place_disks(
     pairs: list[tuple[XY, XY]],
     r: float,
 ) -> list[tuple[XY, float]]:
+    """``count`` static disks ``(centre, radius)`` clear of the robots' ends and of each other.
+
+    Each disk is drawn by rejection sampling (``ATTEMPTS`` tries: radius uniform in
+    ``radii``, centre uniform in the box). When that fails, a deterministic fallback
+    takes the point of a ``_FALLBACK_GRID``-unit grid where the drawn radius (or else
+    ``radii[0]``) fits most tightly, for
+    that disk and every later one (the box is nearly full: rejection would fail). When
+    even that finds no room (the disks placed so far jam the box), the placement starts
+    again from nothing, with the next draws of ``rng``, up to ``RESTARTS`` times. The
+    result is a function of the seed. A layout that works by rejection sampling alone
+    is the one the generator always gave; the fallback only changes layouts that used
+    to fail.
+    """
     ends = _endpoints(pairs)
-    disks: list[tuple[XY, float]] = []
-    for i in range(count):
-        for _ in range(ATTEMPTS):
-            radius = round(float(rng.uniform(*radii)), 2)
-            c = _qp(rng.uniform(0.0, size, size=2))
-            if not _far_from_points(c, ends, radius + r + SPARE):
-                continue
-            if all(math.dist(c, c2) >= radius + r2 + 2 * r + SPARE for c2, r2 in disks):
-                disks.append((c, radius))
+    grid = np.round(np.arange(0.0, size + 1e-9, _FALLBACK_GRID), _DECIMALS)
+    gx, gy = (a.ravel() for a in np.meshgrid(grid, grid, indexing="ij"))
+    best = 0
+    for _ in range(RESTARTS + 1):
+        disks: list[tuple[XY, float]] = []
+        jammed = False  # once rejection sampling has failed, use the grid only
+        for _ in range(count):
+            disk = None if jammed else _draw_disk(rng, radii, size, ends, disks, r)
+            if disk is None:
+                jammed = True
+                disk = _grid_disk(rng, radii, gx, gy, ends, disks, r)
+            if disk is None:
                 break
-        else:
-            raise check.fail(
-                param,
-                f"could place only {i} of {count} static disks in {ATTEMPTS} attempts (too dense)",
-            )
-    return disks
+            disks.append(disk)
+        if len(disks) == count:
+            return disks
+        best = max(best, len(disks))
+    raise check.fail(
+        param,
+        f"could place only {best} of {count} static disks in {RESTARTS + 1} tries (too dense)",
+    )
+
+
+def _disk_fits(
+    c: XY, radius: float, ends: list[XY], disks: list[tuple[XY, float]], r: float
+) -> bool:
+    """The promise of ``random``: clear of every robot end and of every placed disk."""
+    return _far_from_points(c, ends, radius + r + SPARE) and all(
+        math.dist(c, c2) >= radius + r2 + 2 * r + SPARE for c2, r2 in disks
+    )
+
+
+def _draw_disk(
+    rng: np.random.Generator,
+    radii: tuple[float, float],
+    size: float,
+    ends: list[XY],
+    disks: list[tuple[XY, float]],
+    r: float,
+) -> tuple[XY, float] | None:
+    """One disk by rejection sampling, or None after ``ATTEMPTS`` tries."""
+    for _ in range(ATTEMPTS):
+        radius = round(float(rng.uniform(*radii)), 2)
+        c = _qp(rng.uniform(0.0, size, size=2))
+        if _disk_fits(c, radius, ends, disks, r):
+            return c, radius
+    return None
+
+
+def _grid_disk(
+    rng: np.random.Generator,
+    radii: tuple[float, float],
+    gx: FloatArray,
+    gy: FloatArray,
+    ends: list[XY],
+    disks: list[tuple[XY, float]],
+    r: float,
+) -> tuple[XY, float] | None:
+    """One disk on the grid point that fits most tightly (least slack to its nearest
+    constraint, so it wastes the least room), or None when no grid point fits."""
+    drawn = round(float(rng.uniform(*radii)), 2)
+    for radius in dict.fromkeys((drawn, radii[0])):
+        slack = np.full(gx.shape, np.inf)
+        for (x, y), need in [(e, radius + r + SPARE) for e in ends] + [
+            (c2, radius + r2 + 2 * r + SPARE) for c2, r2 in disks
+        ]:
+            slack = np.minimum(slack, np.hypot(gx - x, gy - y) - need)
+        slack = np.where(slack >= 1e-9, slack, np.inf)
+        k = int(np.argmin(slack))
+        if np.isfinite(slack[k]):
+            c = (float(gx[k]), float(gy[k]))
+            if _disk_fits(c, radius, ends, disks, r):
+                return c, radius
+    return None
 
 
 def _random_polylines(
