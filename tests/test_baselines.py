@@ -230,7 +230,7 @@ def test_apf_force_is_the_negative_gradient_of_khatibs_potential_for_one_point(g
         ds = p.conic_distance
         return 0.5 * d * d / ds if d <= ds else d - 0.5 * ds
 
-    att, rep, near = apf_force(
+    att, rep, near, _ = apf_force(
         c[None], g[None], point[None, None], np.array([[gap]]), np.array([[True]]), p
     )
     np.testing.assert_allclose(rep[0], -_numeric_gradient(u_rep, c), rtol=1e-5, atol=1e-7)
@@ -246,8 +246,8 @@ def test_apf_vortex_adds_a_perpendicular_push_of_the_set_size_toward_the_target(
     c, g = np.array([[0.0, 0.0]]), np.array([[50.0, 10.0]])
     point = np.array([[[9.0, 0.0]]])  # 5 units ahead of the surface
     gaps, echo = np.array([[5.0]]), np.array([[True]])
-    _, plain, _ = apf_force(c, g, point, gaps, echo, ApfParams(vortex=0.0))
-    _, swirl, _ = apf_force(c, g, point, gaps, echo, ApfParams(vortex=0.7))
+    _, plain, _, _ = apf_force(c, g, point, gaps, echo, ApfParams(vortex=0.0))
+    _, swirl, _, _ = apf_force(c, g, point, gaps, echo, ApfParams(vortex=0.7))
     tangent = swirl[0] - plain[0]
     assert np.dot(tangent, plain[0]) == pytest.approx(0.0, abs=1e-12)
     assert np.hypot(*tangent) == pytest.approx(0.7 * np.hypot(*plain[0]))
@@ -256,7 +256,7 @@ def test_apf_vortex_adds_a_perpendicular_push_of_the_set_size_toward_the_target(
 
 def test_apf_points_beyond_the_influence_distance_exert_nothing():
     p = ApfParams()
-    _, rep, near = apf_force(
+    _, rep, near, _ = apf_force(
         np.zeros((1, 2)),
         np.array([[30.0, 0.0]]),
         np.array([[[4 + p.influence + 0.1, 0.0]]]),
@@ -553,3 +553,113 @@ def test_closest_feasible_velocity_matches_a_grid_search(lines, pref):
     if ok.any():
         grid_best = np.hypot(*(cand[ok] - pref).T).min()
         assert np.hypot(*(best - pref)) <= grid_best + 1e-9
+
+
+# -- APF: the vortex goes round bodies, never into the gap between two ---------------------
+
+
+def _two_points(bearing_deg: float, gap: float) -> tuple[np.ndarray, ...]:
+    """A robot at the origin heading to (60, 0), echoes at +-bearing, ``gap`` off its surface."""
+    a = math.radians(bearing_deg)
+    reach = 4.0 + gap
+    pts = np.array([[[reach * math.cos(a), reach * math.sin(a)],
+                     [reach * math.cos(a), -reach * math.sin(a)]]])  # fmt: skip
+    return np.zeros((1, 2)), np.array([[60.0, 0.0]]), pts, np.array([[gap, gap]])
+
+
+def test_apf_vortex_does_not_pull_forward_between_two_bodies_at_67_5_degrees():
+    """The issue's numbers: two bodies at +-67.5°, 1.2 units off the surface. Khatib's
+    field pushes back (-62.0); the old per-point vortex pushed forward (+87.7). The gain
+    is the old default, 150, at which the issue measured them."""
+    c, g, pts, gaps = _two_points(67.5, 1.2)
+    echo = np.ones((1, 2), dtype=bool)
+    _, plain, _, _ = apf_force(c, g, pts, gaps, echo, ApfParams(repulsion_gain=150, vortex=0))
+    assert plain[0, 0] == pytest.approx(-62.0089, abs=1e-3)
+    for vortex in (0.5, 1.0, 4.0):
+        p = ApfParams(repulsion_gain=150, vortex=vortex)
+        _, swirl, _, _ = apf_force(c, g, pts, gaps, echo, p)
+        assert swirl[0, 0] <= 0.0  # was +87.7 with vortex 1
+        assert swirl[0, 0] == pytest.approx(plain[0, 0])  # the vortex is sideways here
+
+
+@given(
+    bearing=st.floats(5.0, 175.0),
+    gap=st.floats(0.3, 17.0),
+    vortex=st.floats(0.1, 5.0),
+)
+def test_apf_vortex_never_adds_a_push_toward_a_symmetric_pair(bearing, gap, vortex):
+    """Two bodies symmetric about the line to the target: whatever their bearing, the
+    vortex adds nothing along that line (so nothing into the gap), only sideways."""
+    c, g, pts, gaps = _two_points(bearing, gap)
+    echo = np.ones((1, 2), dtype=bool)
+    _, plain, _, _ = apf_force(c, g, pts, gaps, echo, ApfParams(vortex=0.0))
+    _, swirl, _, side = apf_force(c, g, pts, gaps, echo, ApfParams(vortex=vortex))
+    assert swirl[0, 0] == pytest.approx(plain[0, 0], rel=1e-9, abs=1e-9)
+    assert abs(side[0]) == 1.0
+
+
+@given(
+    gaps=st.lists(st.floats(0.0, 30.0), min_size=16, max_size=16),
+    heading=st.floats(-3.1, 3.1),
+    goal=st.tuples(st.floats(-60, 60), st.floats(-60, 60)),
+    side=st.sampled_from([-1.0, 0.0, 1.0]),
+)
+def test_apf_vortex_is_perpendicular_to_the_total_repulsion(gaps, heading, goal, side):
+    """De Luca & Oriolo's vortex: the gradient of the (total) repulsive potential turned
+    by 90°, so it neither pushes toward nor away from the bodies on the whole."""
+    centre, radius = np.array([[3.0, -2.0]]), np.array([4.0])
+    readings = np.array([gaps])
+    points, echo = sensed_points(centre, np.array([heading]), radius, readings, 30.0)
+    args = (centre, np.array([goal]), points, readings, echo)
+    _, plain, near, s0 = apf_force(*args, ApfParams(vortex=0.0), np.array([side]))
+    _, swirl, _, s1 = apf_force(*args, ApfParams(vortex=0.8), np.array([side]))
+    extra = swirl[0] - plain[0]
+    scale = max(1.0, float(np.hypot(*plain[0])))
+    assert np.dot(extra, plain[0]) == pytest.approx(0.0, abs=1e-9 * scale * scale)
+    assert np.hypot(*extra) == pytest.approx(0.8 * np.hypot(*plain[0]) * abs(s1[0]), rel=1e-9)
+    # the sense exists exactly while something is within the influence distance
+    assert (s1[0] != 0) == near[0] == (s0[0] != 0)
+    if near[0] and side != 0:
+        assert s1[0] in (side, -side)
+
+
+POSTS = [
+    {"name": "P1", "center": (30, 6.5), "radius": 3.0},
+    {"name": "P2", "center": (30, -6.5), "radius": 3.0},
+]
+
+
+def test_apf_goes_round_two_posts_instead_of_into_the_gap_between_them():
+    """Two posts whose gap (7 units) is narrower than the robot (8): the floor drives
+    into it and hits a post; APF goes round the pair. Before the fix APF stalled in the
+    gap's mouth (vortex 1) or was driven into it and hit P1 (posts 7 units off the axis)."""
+    s = scenario([robot("R1", (0, 0), (60, 0))], POSTS, time_limit=60.0)
+    hit = run(s, controller="goal")
+    assert [e.other for e in hit.events if e.kind == "collision"] == ["P1"]
+    traj = run(s, controller="apf")
+    assert_arrived_without_collision(traj)
+    x, y = traj.pose[:, 0, 0], traj.pose[:, 0, 1]
+    between = (np.abs(x - 30) < 3.0 + 4.0) & (np.abs(y) < 6.5)
+    assert not between.any()  # never entered the gap
+    assert np.abs(y[np.abs(x - 30) < 1.0]).min() > 6.5 + 3.0 + 4.0  # passed outside a post
+
+
+def _circle_swap(seed: int) -> Scenario:
+    from fuzzynav.families import generate
+
+    return generate("circle", seed, n=8)
+
+
+@pytest.mark.parametrize("seed", [1000, 1001, 1002])
+def test_apf_in_an_eight_robot_circle_swap_does_not_collide_like_goal(seed):
+    """Training seeds (the standard suite uses 0-29). ``goal`` loses all 8 robots to
+    collisions; before the fix APF lost all 8 too on each of these seeds (its vortex
+    pulled each robot between its two converging neighbours at +-67.5°); now none."""
+    s = _circle_swap(seed)
+
+    def collided(name: str) -> int:
+        m = run(s, controller=name, log_every=0).metrics()
+        return sum(r["outcome"] == "collided" for r in m["robots"])
+
+    assert collided("goal") == 8
+    assert collided("apf") <= 1

@@ -315,24 +315,29 @@ class ApfParams:
         (default 18)
     min_gap : gaps are clipped below at this to keep the force finite [units]
         (default 0.2)
-    vortex : tangential component of each repulsion, as a fraction of it; 0 is
-        Khatib's field (default 1.0). It turns the robot around a body ahead rather
-        than stopping in the local minimum straight in front of it.
+    vortex : size of the rotational field (the total repulsion turned by 90°, see
+        :func:`apf_force`) as a fraction of the repulsion; 0 is Khatib's field
+        (default 1.0). It turns the robot around the bodies ahead rather than stopping
+        in the local minimum straight in front of them.
+    vortex_flip_deg : the vortex keeps its sense until its push points more than this
+        behind the target direction [deg] (default 45; 90 never turns back within an
+        encounter)
     turn_gain : heading gain [1/s] (default 2.0)
     approach_gain : see :func:`goal_speed` [1/s] (default 1.5)
     """
 
     conic_distance: float = 10.0
-    repulsion_gain: float = 150.0
+    repulsion_gain: float = 75.0
     influence: float = 18.0
     min_gap: float = 0.2
-    vortex: float = 1.0
+    vortex: float = 0.5
+    vortex_flip_deg: float = 45.0
     turn_gain: float = 2.0
     approach_gain: float = 1.5
 
 
-#: Sine of the angle past which a vortex around a body turns the robot the other way
-#: (the hysteresis of the side choice, see :func:`apf_force`).
+#: Sine of the angle by which the first vortex sense of an encounter may point behind the
+#: target direction and still be counter-clockwise (a bias that breaks exact ties).
 _VORTEX_SIDE_TOL = np.sin(np.radians(10.0))
 
 
@@ -343,7 +348,8 @@ def apf_force(
     gaps: FloatArray,
     echo: BoolArray,
     params: ApfParams,
-) -> tuple[FloatArray, FloatArray, BoolArray]:
+    side: FloatArray | None = None,
+) -> tuple[FloatArray, FloatArray, BoolArray, FloatArray]:
     """Attractive and repulsive forces of an artificial potential field (Khatib 1986).
 
     Attraction (negative gradient of a quadratic well of radius d*, conic beyond):
@@ -351,10 +357,30 @@ def apf_force(
     point i with gap ``rho_i < rho_0`` (negative gradient of ``U_rep,i = eta/2 (1/rho_i -
     1/rho_0)^2``, the gap being the distance from the robot's surface to the point):
     ``F_rep,i = eta (1/rho_i - 1/rho_0) / rho_i^2 * n_i``, n_i the unit vector from the
-    point to the robot's centre. With ``vortex > 0`` each repulsion also gets a
-    tangential part ``vortex * |F_rep,i| * t_i``, t_i ⟂ n_i on the side that points
-    toward the target (counter-clockwise of n_i unless that side is more than 10° behind
-    the target direction), after the rotational fields of De Luca & Oriolo (1994).
+    point to the robot's centre; ``F_rep = sum_i F_rep,i = -grad U_rep``.
+
+    With ``vortex > 0`` the repulsion gets a rotational part: the same total
+    ``F_rep`` turned by 90°, ``vortex * s * J F_rep`` (J the counter-clockwise quarter
+    turn, s = +1 or -1 one sense for the whole field). This is the vortex field of
+    A. De Luca and G. Oriolo, "Local incremental planning for nonholonomic mobile
+    robots", Proc. IEEE ICRA 1994, pp. 104-110: the gradient of the repulsive potential
+    rotated by ±90°, which circulates along the potential's level curves, i.e. around
+    the bodies, and is everywhere perpendicular to ``F_rep``. Rotating the gradient of
+    the *total* potential (one sense for all points) is what keeps it from pulling the
+    robot into a gap: two bodies at ±a° ahead get tangents that cancel along the gap
+    and add up sideways, so the robot goes round the pair. Turning each point's
+    repulsion toward the target separately (this function's form before the fix) made
+    both tangents point forward: at ±67.5° the forward repulsion was +87.7 with vortex
+    1 against -62.0 without, and robots were driven between two bodies.
+
+    The choice of the sense s is ours (De Luca and Oriolo fix it per obstacle from the
+    robot's and the goal's positions). When an encounter starts (``side`` 0: nothing was
+    within rho_0 on the last tick) s is the sense whose push has a component toward the
+    target (counter-clockwise unless that one points more than 10° behind it). Then s is
+    kept (``side``, the sense of the last tick) until its push points more than
+    ``vortex_flip_deg`` behind the target direction: a robot committed to going round a
+    group of bodies on one side does not turn back into the group when a nearer body
+    tilts the field. With nothing within rho_0 the sense is 0 (forgotten).
 
     Parameters
     ----------
@@ -364,11 +390,15 @@ def apf_force(
     gaps : (N, K) their distances from the robot's surface [units]
     echo : (N, K) bool, which points exist
     params : :class:`ApfParams`
+    side : (N,) the vortex sense of the last tick (+1 / -1, or 0: none); default all 0
 
     Returns
     -------
-    attraction : (N, 2); repulsion : (N, 2) (both dimensionless, the same scale)
+    attraction : (N, 2); repulsion : (N, 2) (both dimensionless, the same scale; the
+    repulsion includes the vortex)
     influenced : (N,) bool, True if any point is within rho_0
+    side : (N,) the vortex sense used (+1 counter-clockwise, -1 clockwise; 0 where no
+    point is within rho_0)
     """
     to_goal = target - centre
     dist = np.hypot(to_goal[:, 0], to_goal[:, 1])
@@ -383,12 +413,18 @@ def apf_force(
     norm = np.hypot(away[..., 0], away[..., 1])
     n = away / np.maximum(norm, 1e-12)[..., None]
     repulsion = (magnitude[..., None] * n).sum(axis=1)
+    influenced = np.asarray(near.any(axis=1), dtype=bool)
+    sense = np.zeros(centre.shape[0]) if side is None else np.asarray(side, dtype=float)
+    turned = np.stack([-repulsion[:, 1], repulsion[:, 0]], axis=-1)  # J F_rep
+    size = np.hypot(turned[:, 0], turned[:, 1])
+    toward = (turned * to_goal).sum(axis=1) / np.maximum(dist, 1e-12)  # of J F_rep
+    first = np.where(toward >= -_VORTEX_SIDE_TOL * size, 1.0, -1.0)
+    flip = np.sin(np.radians(params.vortex_flip_deg)) * size
+    kept = np.where(sense * toward < -flip, -sense, sense)
+    sense = np.where(influenced, np.where(sense == 0, first, kept), 0.0)
     if params.vortex > 0:
-        t = np.stack([-n[..., 1], n[..., 0]], axis=-1)  # n turned 90° counter-clockwise
-        goal_dir = attraction / np.maximum(np.hypot(*attraction.T), 1e-12)[:, None]
-        side = np.where((t * goal_dir[:, None, :]).sum(axis=-1) >= -_VORTEX_SIDE_TOL, 1.0, -1.0)
-        repulsion = repulsion + params.vortex * ((magnitude * side)[..., None] * t).sum(axis=1)
-    return attraction, repulsion, np.asarray(near.any(axis=1), dtype=bool)
+        repulsion = repulsion + params.vortex * sense[:, None] * turned
+    return attraction, repulsion, influenced, sense
 
 
 @register_controller("apf")
@@ -413,9 +449,11 @@ class ApfPlanner:
     def __init__(self, config: Config, params: ApfParams | None = None) -> None:
         self.config = config
         self.params = params or ApfParams()
+        self.reset(0)
 
     def reset(self, n_robots: int) -> None:
-        """Nothing to remember: the field depends only on the current readings."""
+        """Forget the vortex sense of every robot."""
+        self._side = np.zeros(n_robots)
 
     def step(self, obs: Observation) -> Decision:
         """One tick for every robot (see :class:`Observation`)."""
@@ -424,7 +462,11 @@ class ApfPlanner:
         centre, heading = body_pose(obs.odom, rob.axle_offset)
         dist, _, D, Psi = goal_inputs(centre, heading, obs.target, obs.radius)
         points, echo = sensed_points(centre, heading, obs.radius, obs.readings, cfg.sensors.range)
-        att, rep, near = apf_force(centre, obs.target, points, obs.readings, echo, p)
+        if self._side.shape[0] != centre.shape[0]:
+            self._side = np.zeros(centre.shape[0])
+        att, rep, near, self._side = apf_force(
+            centre, obs.target, points, obs.readings, echo, p, self._side
+        )
         force = att + rep
         strength = np.minimum(np.hypot(force[:, 0], force[:, 1]), 1.0)
         speed = np.minimum(strength * rob.v_max, goal_speed(dist, rob.v_max, p.approach_gain))
