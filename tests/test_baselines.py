@@ -663,3 +663,61 @@ def test_apf_in_an_eight_robot_circle_swap_does_not_collide_like_goal(seed):
 
     assert collided("goal") == 8
     assert collided("apf") <= 1
+
+
+# -- orca-oracle: the simulator and its obstacle tree are kept between ticks ---------------
+
+
+def _oracle_world() -> Scenario:
+    """Three robots, four static disks and a moving obstacle; R3 arrives early, so the
+    static obstacles change during the run (a stopped robot becomes one)."""
+    return Scenario(
+        name="oracle-world",
+        robots=[
+            robot("R1", (0, 0), (80, 10)),
+            robot("R2", (80, 0), (0, 5)),
+            robot("R3", (40, 40), (40, 25)),
+        ],
+        static_obstacles=[
+            {"name": f"O{i}", "center": c, "radius": 3.0}
+            for i, c in enumerate([(30, 2), (50, -4), (20, 20), (60, 22)], 1)
+        ],
+        moving_obstacles=[
+            {"name": "M1", "radius": 2.5, "vertices": [(40, -20), (40, 30)], "speeds": [0.5]}
+        ],
+        time_limit=60.0,
+    )
+
+
+def test_orca_oracle_reusing_its_simulator_gives_the_trajectory_of_a_new_one_per_tick():
+    """The old code built a new RVO2 simulator (and obstacle tree) every tick; that is
+    ``reuse_obstacles=False``. Keeping it must not change a single bit of the run."""
+    cfg = Config()
+    s = _oracle_world()
+    fresh = orca_mod.OrcaOracle(cfg, reuse_obstacles=False)
+    kept = orca_mod.OrcaOracle(cfg)
+    a, b = run(s, cfg, controller=fresh), run(s, cfg, controller=kept)
+    for field in ("pose", "odom", "command", "branch"):
+        assert np.array_equal(getattr(a, field), getattr(b, field)), field
+    assert [(e.time, e.robot, e.kind) for e in a.events] == [
+        (e.time, e.robot, e.kind) for e in b.events
+    ]
+    arrivals = [e for e in b.events if e.kind == "arrived"]
+    assert len(arrivals) >= 1 and len(a.t) > 100
+    # and it really was kept: rebuilt only when the static bodies changed (at the start
+    # and once per robot that stopped), not on every tick as before
+    assert kept.world.builds <= 1 + len(s.robots)
+    assert fresh.world.builds == 0
+
+
+def test_orca_oracle_builds_one_simulator_in_a_static_clutter():
+    """One robot among 100 static disks: one obstacle tree for the whole run."""
+    obstacles = [
+        {"name": f"O{i}", "center": (15.0 + 10 * (i % 10), -45.0 + 10 * (i // 10)), "radius": 1.5}
+        for i in range(100)
+    ]
+    s = scenario([robot("R1", (0, 0), (120, 0))], obstacles, time_limit=5.0)
+    ctrl = orca_mod.OrcaOracle(Config())
+    traj = run(s, controller=ctrl)
+    assert len(traj.t) > 40
+    assert ctrl.world.builds == 1

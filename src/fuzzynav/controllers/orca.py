@@ -32,6 +32,7 @@ RVO2 computes in single precision (float32); results are deterministic.
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import Any
 
 import numpy as np
 import pyrvo
@@ -59,6 +60,7 @@ __all__ = [
     "Disks",
     "OrcaOracle",
     "OrcaParams",
+    "RvoWorld",
     "SensedOrca",
     "closest_feasible_velocity",
     "cluster_readings",
@@ -167,6 +169,44 @@ def disk_polygon(center: FloatArray, radius: float, sides: int) -> list[tuple[fl
     ]
 
 
+class RvoWorld:
+    """An RVO2 simulator kept from one tick to the next while its obstacles stay the same.
+
+    RVO2 builds a k-d tree of its static obstacles (``process_obstacles``), which costs
+    far more than a step once there are many edges (a 12-gon per static disk: 0.8 s per
+    tick with 209 disks). :func:`orca_velocities` given a world reuses its simulator when
+    the static obstacles (centres, radii, segments) and the numbers of deciding and
+    moving agents are those of the last call, and only moves the agents (position,
+    velocity, radius, maximum speed, preferred velocity); otherwise it builds a new one,
+    exactly as without a world. Every agent's state is set again on every tick, and RVO2
+    recomputes neighbours and lines from it, so a reused simulator gives the velocities a
+    new one gives, with one caveat: RVO2 sorts an agent's neighbours by distance, and
+    the order of two neighbours at exactly the same float32 distance depends on the
+    order in which its agent tree (rebuilt every step, from the previous step's
+    permutation) visits them. Such ties change at most the rounding of the result.
+    """
+
+    def __init__(self) -> None:
+        self.sim: Any = None
+        self.key: tuple[object, ...] | None = None
+        self.ids: list[int] = []
+        self.passive: list[int] = []
+        self.builds = 0  # simulators built so far (for tests and benchmarks)
+
+
+def _static_key(bodies: Disks, static: BoolArray, k: int, m: int, dt: float) -> tuple[object, ...]:
+    """What a reusable simulator must have been built with (exact float bytes)."""
+    return (
+        np.ascontiguousarray(bodies.centers[static]).tobytes(),
+        np.ascontiguousarray(bodies.radii[static]).tobytes(),
+        np.ascontiguousarray(bodies.segments_a).tobytes(),
+        np.ascontiguousarray(bodies.segments_b).tobytes(),
+        k,
+        m,
+        dt,
+    )
+
+
 def orca_velocities(
     positions: FloatArray,
     velocities: FloatArray,
@@ -176,6 +216,7 @@ def orca_velocities(
     v_max: float,
     dt: float,
     params: OrcaParams,
+    world: RvoWorld | None = None,
 ) -> FloatArray:
     """New ORCA velocities of K deciding agents among other bodies, from one RVO2 step.
 
@@ -196,52 +237,74 @@ def orca_velocities(
     v_max : agents' maximum speed [units/s]
     dt : RVO2 time step [s]
     params : :class:`OrcaParams`
+    world : a :class:`RvoWorld` to reuse the simulator (and its processed obstacles)
+        from the last call when the static obstacles have not changed; None builds a
+        new simulator
 
     Returns
     -------
     (K, 2) new velocities of the agents [units/s, same frame]
     """
     p = params
-    sim = pyrvo.RVOSimulator()
-    sim.set_time_step(dt)
     speed = np.hypot(bodies.velocities[:, 0], bodies.velocities[:, 1])
     moving = speed >= p.static_speed
-    for i in np.flatnonzero(~moving).tolist():
-        sim.add_obstacle(
-            disk_polygon(bodies.centers[i], bodies.radii[i] + p.obstacle_margin, p.polygon_sides)
-        )
-    for a, b in zip(bodies.segments_a, bodies.segments_b, strict=True):
-        sim.add_obstacle([(float(a[0]), float(a[1])), (float(b[0]), float(b[1]))])
-    sim.process_obstacles()
-
-    def agent(pos: FloatArray, vel: FloatArray, radius: float, top: float) -> int:
-        return int(
-            sim.add_agent(
-                (float(pos[0]), float(pos[1])),
-                p.neighbor_dist,
-                p.max_neighbors,
-                p.time_horizon,
-                p.time_horizon_obst,
-                radius,
-                top,
-                (float(vel[0]), float(vel[1])),
-            )
-        )
-
-    ids = []
-    for k in range(positions.shape[0]):
-        ids.append(agent(positions[k], velocities[k], float(radii[k] + p.safety), v_max))
-        sim.set_agent_pref_velocity(ids[-1], tuple(map(float, preferred[k])))
-    passive = set()
-    for i in np.flatnonzero(moving).tolist():
-        j = agent(
+    movers = np.flatnonzero(moving).tolist()
+    n_deciding = positions.shape[0]
+    key = None if world is None else _static_key(bodies, ~moving, n_deciding, len(movers), dt)
+    agents = [
+        (positions[k], velocities[k], float(radii[k] + p.safety), v_max, preferred[k])
+        for k in range(n_deciding)
+    ] + [
+        (
             bodies.centers[i],
             bodies.velocities[i],
             float(bodies.radii[i]) + p.obstacle_margin,
             float(speed[i]),
+            bodies.velocities[i],
         )
-        sim.set_agent_pref_velocity(j, tuple(map(float, bodies.velocities[i])))
-        passive.add(j)
+        for i in movers
+    ]
+    if world is not None and world.sim is not None and world.key == key:
+        sim, ids, passive = world.sim, world.ids, set(world.passive)
+        for j, (pos, vel, radius, top, pref) in zip(ids + world.passive, agents, strict=True):
+            sim.set_agent_position(j, (float(pos[0]), float(pos[1])))
+            sim.set_agent_velocity(j, (float(vel[0]), float(vel[1])))
+            sim.set_agent_radius(j, radius)
+            sim.set_agent_max_speed(j, top)
+            sim.set_agent_pref_velocity(j, tuple(map(float, pref)))
+    else:
+        sim = pyrvo.RVOSimulator()
+        sim.set_time_step(dt)
+        for i in np.flatnonzero(~moving).tolist():
+            sim.add_obstacle(
+                disk_polygon(
+                    bodies.centers[i], bodies.radii[i] + p.obstacle_margin, p.polygon_sides
+                )
+            )
+        for a, b in zip(bodies.segments_a, bodies.segments_b, strict=True):
+            sim.add_obstacle([(float(a[0]), float(a[1])), (float(b[0]), float(b[1]))])
+        sim.process_obstacles()
+        every = []
+        for pos, vel, radius, top, pref in agents:
+            j = int(
+                sim.add_agent(
+                    (float(pos[0]), float(pos[1])),
+                    p.neighbor_dist,
+                    p.max_neighbors,
+                    p.time_horizon,
+                    p.time_horizon_obst,
+                    radius,
+                    top,
+                    (float(vel[0]), float(vel[1])),
+                )
+            )
+            sim.set_agent_pref_velocity(j, tuple(map(float, pref)))
+            every.append(j)
+        ids, passive = every[:n_deciding], set(every[n_deciding:])
+        if world is not None:
+            world.sim, world.key = sim, key
+            world.ids, world.passive = ids, every[n_deciding:]
+            world.builds += 1
     sim.do_step()
 
     out = np.array([sim.get_agent_velocity(i).to_tuple() for i in ids], dtype=float)
@@ -525,13 +588,33 @@ class OrcaOracle(_OrcaBase):
     obstacles. The headings still come from odometry (the truth has none). It shows
     what ORCA can do with perfect perception, an upper bound for the sensed variant.
 
+    The RVO2 simulator and its processed static obstacles are kept from tick to tick
+    (:class:`RvoWorld`) and rebuilt only when the static obstacles change (a robot
+    stops, an obstacle slows below ``static_speed``): the obstacle tree costs far more
+    than a step in a cluttered world.
+
     Parameters
     ----------
     config : the run's configuration (robot geometry and limits, dt)
     params : :class:`OrcaParams`
+    reuse_obstacles : keep the simulator between ticks (default True); False builds a
+        new one every tick, as the code did before 2026-12-17 (kept for the tests and
+        ``benchmarks/orca_bodies.py``, which compare the two)
     """
 
     needs_truth = True
+
+    def __init__(
+        self, config: Config, params: OrcaParams | None = None, *, reuse_obstacles: bool = True
+    ) -> None:
+        super().__init__(config, params)
+        self.reuse_obstacles = reuse_obstacles
+        self.world = RvoWorld()
+
+    def reset(self, n_robots: int) -> None:
+        """Forget the odometry and the RVO2 simulator."""
+        super().reset(n_robots)
+        self.world = RvoWorld()
 
     def step(self, obs: Observation) -> Decision:
         """One tick for every robot (see :class:`Observation`); needs ``obs.truth``."""
@@ -564,5 +647,6 @@ class OrcaOracle(_OrcaBase):
                 rob.v_max,
                 cfg.dt,
                 self.params,
+                self.world if self.reuse_obstacles else None,
             )
         return self._decide(obs, heading, new, preferred, D, Psi)
