@@ -310,20 +310,25 @@ class ApfParams:
     conic_distance : d*, the attractive potential is quadratic within d* of the target
         and conic beyond, so the attraction has magnitude ``min(|g - c|, d*) / d*``
         [units] (default 10)
-    repulsion_gain : eta in ``U_rep = eta / 2 (1/rho - 1/rho_0)^2`` [units^2] (default 150)
+    repulsion_gain : eta in ``U_rep = eta / 2 (1/rho - 1/rho_0)^2`` [units^2] (default 75)
     influence : rho_0, readings (surface gaps) beyond this exert no force [units]
         (default 18)
     min_gap : gaps are clipped below at this to keep the force finite [units]
         (default 0.2)
     vortex : size of the rotational field (the total repulsion turned by 90°, see
         :func:`apf_force`) as a fraction of the repulsion; 0 is Khatib's field
-        (default 1.0). It turns the robot around the bodies ahead rather than stopping
+        (default 0.5). It turns the robot around the bodies ahead rather than stopping
         in the local minimum straight in front of them.
     vortex_flip_deg : the vortex keeps its sense until its push points more than this
         behind the target direction [deg] (default 45; 90 never turns back within an
         encounter)
     turn_gain : heading gain [1/s] (default 2.0)
     approach_gain : see :func:`goal_speed` [1/s] (default 1.5)
+
+    ``repulsion_gain``, ``vortex``, ``vortex_flip_deg``, ``influence`` and ``turn_gain``
+    were set by a coordinate search on training seeds 1000-1004 of the benchmark's
+    families, never on the standard suite's seeds (``benchmarks/tune_apf.py``,
+    docs/benchmark.md).
     """
 
     conic_distance: float = 10.0
@@ -363,7 +368,7 @@ def apf_force(
     ``F_rep`` turned by 90°, ``vortex * s * J F_rep`` (J the counter-clockwise quarter
     turn, s = +1 or -1 one sense for the whole field). This is the vortex field of
     A. De Luca and G. Oriolo, "Local incremental planning for nonholonomic mobile
-    robots", Proc. IEEE ICRA 1994, pp. 104-110: the gradient of the repulsive potential
+    robots", Proc. IEEE ICRA 1994: the gradient of the repulsive potential
     rotated by ±90°, which circulates along the potential's level curves, i.e. around
     the bodies, and is everywhere perpendicular to ``F_rep``. Rotating the gradient of
     the *total* potential (one sense for all points) is what keeps it from pulling the
@@ -373,8 +378,7 @@ def apf_force(
     both tangents point forward: at ±67.5° the forward repulsion was +87.7 with vortex
     1 against -62.0 without, and robots were driven between two bodies.
 
-    The choice of the sense s is ours (De Luca and Oriolo fix it per obstacle from the
-    robot's and the goal's positions). When an encounter starts (``side`` 0: nothing was
+    The rule that picks the sense s is ours. When an encounter starts (``side`` 0: nothing was
     within rho_0 on the last tick) s is the sense whose push has a component toward the
     target (counter-clockwise unless that one points more than 10° behind it). Then s is
     kept (``side``, the sense of the last tick) until its push points more than
