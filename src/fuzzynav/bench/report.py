@@ -544,47 +544,109 @@ def _params_text(params: dict[str, Any]) -> str:
     return ", ".join(f"{k}={v}" for k, v in sorted(params.items())) or "-"
 
 
-def rich_tables(report: FamilyReport) -> list[Table]:
+#: Width of the report when stdout is not a terminal and ``$COLUMNS`` is not set: wide
+#: enough for every table in one piece, one line per planner.
+PIPE_WIDTH = 240
+
+
+def report_width() -> int:
+    """Width [characters] the printed tables must fit in.
+
+    ``$COLUMNS`` if set, else the terminal's width when stdout is a terminal, else
+    :data:`PIPE_WIDTH` (piped output is not cut to 80 columns).
+    """
+    import shutil
+    import sys
+
+    columns = os.environ.get("COLUMNS", "")
+    if columns.isdigit() and int(columns) > 0:
+        return int(columns)
+    if sys.stdout.isatty():
+        return shutil.get_terminal_size((PIPE_WIDTH, 24)).columns
+    return PIPE_WIDTH
+
+
+def _column_groups(widths: Sequence[int], width: int | None) -> list[list[int]]:
+    """Split columns ``1 ..`` into groups that fit ``width`` with column 0 (the planner)
+    repeated in each.
+
+    ``widths`` are the columns' content widths [characters]; a rich table with the
+    default box and padding takes ``sum(w + 3) + 1`` characters. A column wider than
+    ``width`` on its own gets a group to itself. ``width=None``: one group.
+    """
+    rest = list(range(1, len(widths)))
+    if width is None:
+        return [[0, *rest]]
+    groups: list[list[int]] = []
+    used = 0
+    for i in rest:
+        if groups and used + widths[i] + 3 <= width:
+            groups[-1].append(i)
+            used += widths[i] + 3
+        else:
+            groups.append([0, i])
+            used = 1 + widths[0] + 3 + widths[i] + 3
+    return groups or [[0]]
+
+
+def rich_tables(report: FamilyReport, width: int | None = None) -> list[Table]:
     """The report of one family as rich tables: the main one, and the paired one if any.
 
-    Headers and cells are plain text (``[s]`` is a unit here, not rich markup).
+    Headers and cells are plain text (``[s]`` is a unit here, not rich markup). With a
+    ``width`` [characters], a table wider than that is split into several with the same
+    rows, each repeating the planner column, so that no cell or header is cut or wrapped;
+    ``None``: one table each, however wide.
     """
     from rich.table import Table
     from rich.text import Text
 
-    def table(title: str, headers: Sequence[str], rows: list[list[str]], **kw: Any) -> Table:
-        t = Table(title=Text(title), **kw)
-        for h in headers:
-            t.add_column(Text(h), justify="left" if h == "planner" else "right")
-        for row in rows:
-            t.add_row(*(Text(c) for c in row))
-        return t
+    def tables(
+        title: str, headers: Sequence[str], rows: list[list[str]], caption: str | None = None
+    ) -> list[Table]:
+        widths = [max([len(h), *(len(r[i]) for r in rows)]) for i, h in enumerate(headers)]
+        groups = _column_groups(widths, width)
+        out = []
+        for g, cols in enumerate(groups):
+            part = f" ({g + 1}/{len(groups)})" if len(groups) > 1 else ""
+            last = g == len(groups) - 1
+            t = Table(title=Text(title + part), caption=Text(caption) if caption and last else None)
+            for i in cols:
+                t.add_column(
+                    Text(headers[i]),
+                    justify="left" if i == 0 else "right",
+                    no_wrap=True,
+                    min_width=widths[i],
+                )
+            for row in rows:
+                t.add_row(*(Text(row[i]) for i in cols))
+            out.append(t)
+        return out
 
     tasks = f"{report.tasks} task{'s' if report.tasks != 1 else ''}"
-    tables = [
-        table(
-            f"{report.title} ({tasks})",
-            [h for h, _ in MAIN_COLUMNS],
-            table_rows(report),
-            caption=Text(
-                "success: per run (Wilson CI); robot success, collisions, timeout: per robot; "
-                "means over runs (bootstrap CI); see docs/metrics.md"
-            ),
-        )
-    ]
+    result = tables(
+        f"{report.title} ({tasks})",
+        [h for h, _ in MAIN_COLUMNS],
+        table_rows(report),
+        caption="success: per run (Wilson CI); robot success, collisions, timeout: per robot; "
+        "means over runs (bootstrap CI); see docs/metrics.md",
+    )
     if report.paired:
-        tables.append(
-            table(
-                f"{report.title}: planner - {REFERENCE_PLANNER}, paired on the same tasks",
-                [h for h, _ in PAIRED_COLUMNS],
-                paired_rows(report),
-            )
+        result += tables(
+            f"{report.title}: planner - {REFERENCE_PLANNER}, paired on the same tasks",
+            [h for h, _ in PAIRED_COLUMNS],
+            paired_rows(report),
         )
-    return tables
+    return result
 
 
-def print_report(console: Console, results: Results, reports: Sequence[FamilyReport]) -> None:
-    """Print every family's tables (and a line on the database) to ``console``."""
+def print_report(
+    console: Console,
+    results: Results,
+    reports: Sequence[FamilyReport],
+    width: int | None = None,
+) -> None:
+    """Print every family's tables (and a line on the database) to ``console``; tables
+    wider than ``width`` [characters] are split (see :func:`rich_tables`)."""
     ok = sum(1 for r in results.runs if r["status"] == "ok")
     versions = sorted({str(r.get("version")) for r in results.runs})
     console.print(
@@ -592,7 +654,7 @@ def print_report(console: Console, results: Results, reports: Sequence[FamilyRep
         f"fuzzynav {', '.join(versions) or '-'}"
     )
     for report in reports:
-        for table in rich_tables(report):
+        for table in rich_tables(report, width):
             console.print(table)
 
 
@@ -883,17 +945,16 @@ def report_command(
     InputError
         A missing or foreign database, or an ``out`` that exists and is not a folder.
     """
-    import sys
-
     from rich.console import Console
 
     if out is not None and Path(out).exists() and not Path(out).is_dir():
         raise InputError(os.fspath(out), "-o", "exists and is not a folder")
     results = load_results(db)
     reports = family_reports(results)
-    # Piped output is not cut to 80 columns: the tables stay one line per planner.
-    console = Console(highlight=False, width=None if sys.stdout.isatty() else 240)
-    print_report(console, results, reports)
+    # Tables are split to fit the terminal; piped output is not cut to 80 columns.
+    width = report_width()
+    console = Console(highlight=False, width=width)
+    print_report(console, results, reports, width)
     if out is not None:
         err = Console(stderr=True, highlight=False)
         files = write_report(
