@@ -4,16 +4,21 @@ of means, and paired bootstrap intervals of differences between planners.
 Pure functions of their arguments. Bootstrap intervals use :func:`scipy.stats.bootstrap`
 with a generator seeded from the ``seed`` argument, so the same data and seed always give
 the same interval. ``docs/metrics.md`` says which metric gets which interval.
+
+scipy is an optional dependency (the ``report`` extra), imported when an interval is
+first computed.
 """
 
 from __future__ import annotations
 
 import math
 from collections.abc import Sequence
+from typing import Any
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
-from scipy import stats as _scipy_stats
+
+from fuzzynav.extras import require
 
 __all__ = [
     "BOOTSTRAP_RESAMPLES",
@@ -28,6 +33,11 @@ CONFIDENCE = 0.95
 
 #: Number of bootstrap resamples.
 BOOTSTRAP_RESAMPLES = 9999
+
+
+def _scipy_stats() -> Any:
+    """``scipy.stats``, or :class:`~fuzzynav.extras.MissingExtraError` naming the extra."""
+    return require("scipy.stats", "confidence intervals (fuzzynav report)")
 
 
 def wilson_interval(successes: int, n: int, confidence: float = CONFIDENCE) -> tuple[float, float]:
@@ -66,7 +76,7 @@ def wilson_interval(successes: int, n: int, confidence: float = CONFIDENCE) -> t
         raise ValueError(f"need whole numbers 0 <= successes <= n, got {successes}, {n}")
     if trials == 0:
         return math.nan, math.nan
-    z = float(_scipy_stats.norm.ppf(0.5 + confidence / 2.0))
+    z = float(_scipy_stats().norm.ppf(0.5 + confidence / 2.0))
     p = k / trials
     z2n = z * z / trials
     centre = (p + z2n / 2.0) / (1.0 + z2n)
@@ -121,7 +131,7 @@ def bootstrap_mean_interval(
         return math.nan, math.nan
     if np.all(x == x[0]):
         return float(x[0]), float(x[0])
-    res = _scipy_stats.bootstrap(
+    res = _scipy_stats().bootstrap(
         (x,),
         _mean_statistic,
         n_resamples=n_resamples,
@@ -132,7 +142,7 @@ def bootstrap_mean_interval(
     )
     low, high = float(res.confidence_interval.low), float(res.confidence_interval.high)
     if not (math.isfinite(low) and math.isfinite(high)):  # pragma: no cover - BCa degenerate
-        res = _scipy_stats.bootstrap(
+        res = _scipy_stats().bootstrap(
             (x,),
             _mean_statistic,
             n_resamples=n_resamples,

@@ -4,7 +4,6 @@ from __future__ import annotations
 
 from fuzzynav.controllers import baselines as _baselines  # noqa: F401  (goal, apf, vfh)
 from fuzzynav.controllers import dwa as _dwa  # noqa: F401  (dwa)
-from fuzzynav.controllers import orca as _orca  # noqa: F401  (orca, orca-oracle)
 from fuzzynav.controllers import paper as _paper  # noqa: F401  (registers "fuzzy")
 from fuzzynav.controllers.base import (
     Controller,
@@ -14,7 +13,12 @@ from fuzzynav.controllers.base import (
     controller_names,
     make_controller,
     register_controller,
+    register_lazy_controller,
 )
+
+# ORCA needs pyrvo (the `orca` extra): its module is imported when one is first built.
+register_lazy_controller("orca", "fuzzynav.controllers.orca", needs="pyrvo")
+register_lazy_controller("orca-oracle", "fuzzynav.controllers.orca", needs="pyrvo")
 
 __all__ = [
     "Controller",
@@ -24,4 +28,5 @@ __all__ = [
     "controller_names",
     "make_controller",
     "register_controller",
+    "register_lazy_controller",
 ]

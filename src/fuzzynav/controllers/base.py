@@ -7,6 +7,7 @@ other body's position.
 
 from __future__ import annotations
 
+import importlib
 from collections.abc import Callable
 from dataclasses import dataclass
 from typing import Protocol
@@ -103,6 +104,9 @@ class Controller(Protocol):
 
 ControllerFactory = Callable[[Config], Controller]
 _CONTROLLERS: dict[str, ControllerFactory] = {}
+#: Controllers whose module is imported only when one is built: name -> (module, the
+#: optional dependency it needs). Listed by :func:`controller_names` all the same.
+_LAZY: dict[str, tuple[str, str]] = {}
 
 
 def register_controller(name: str) -> Callable[[ControllerFactory], ControllerFactory]:
@@ -117,15 +121,42 @@ def register_controller(name: str) -> Callable[[ControllerFactory], ControllerFa
     return deco
 
 
+def register_lazy_controller(name: str, module: str, needs: str) -> None:
+    """Register controller ``name``, defined (with :func:`register_controller`) in
+    ``module``, which is imported only when the controller is first built.
+
+    ``needs`` is the optional dependency ``module`` imports (a key of
+    :data:`fuzzynav.extras.EXTRAS`); without it, building the controller raises
+    :class:`~fuzzynav.extras.MissingExtraError`, which names the extra to install.
+    """
+    if name in _CONTROLLERS or name in _LAZY:
+        raise ValueError(f"controller {name!r} is already registered")
+    _LAZY[name] = (module, needs)
+
+
 def make_controller(name: str, config: Config) -> Controller:
-    """Build the registered controller ``name`` for ``config``."""
+    """Build the registered controller ``name`` for ``config``.
+
+    Raises
+    ------
+    ValueError
+        ``name`` is not registered.
+    fuzzynav.extras.MissingExtraError
+        The controller needs an optional dependency that is not installed.
+    """
+    if name not in _CONTROLLERS and name in _LAZY:
+        from fuzzynav.extras import require
+
+        module, needs = _LAZY[name]
+        require(needs, f"controller {name!r}")
+        importlib.import_module(module)  # registers it
     try:
         factory = _CONTROLLERS[name]
     except KeyError:
-        raise ValueError(f"unknown controller {name!r}; known: {sorted(_CONTROLLERS)}") from None
+        raise ValueError(f"unknown controller {name!r}; known: {controller_names()}") from None
     return factory(config)
 
 
 def controller_names() -> list[str]:
-    """Names of all registered controllers."""
-    return sorted(_CONTROLLERS)
+    """Names of all registered controllers (those whose module is not imported yet too)."""
+    return sorted({*_CONTROLLERS, *_LAZY})

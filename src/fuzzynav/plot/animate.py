@@ -1028,7 +1028,9 @@ def _write_gif(
 
 
 def _write_mp4(tmp: Path, frames: Iterator[NDArray[np.uint8]], fps: float, anim: Animator) -> None:
-    import imageio_ffmpeg  # type: ignore[import-untyped]
+    from fuzzynav.extras import require
+
+    imageio_ffmpeg = require("imageio_ffmpeg", "MP4 animations")  # the `mp4` extra
 
     w, h = anim.canvas.get_width_height()
     writer = imageio_ffmpeg.write_frames(
