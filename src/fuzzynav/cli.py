@@ -453,27 +453,30 @@ def build_parser() -> argparse.ArgumentParser:
         description="Fuzzy-logic navigation of multiple mobile robots (Zhao & Lee, 2017).",
     )
     p.add_argument("--version", action="version", version=f"fuzzynav {__version__}")
-    sub = p.add_subparsers(dest="command", required=True)
+    sub = p.add_subparsers(dest="command", required=True, help="what to do (COMMAND -h for more)")
 
     r = sub.add_parser("run", help="simulate a scenario and write its run directory")
     r.add_argument("scenario", help="built-in name (see `fuzzynav scenarios`) or YAML path")
     r.add_argument("--out", "-o", help="run directory (default: runs/SCENARIO_NAME)")
     r.add_argument("--seed", type=_seed, default=None, help="seed (default: the scenario's)")
     r.add_argument(
-        "--config", default="default", help="built-in config name or YAML path (default: default)"
+        "--config",
+        default="default",
+        help="built-in config (default, paper-literal, noisy) or YAML path (default: %(default)s)",
     )
     r.add_argument(
         "--controller",
         default="fuzzy",
-        help="fuzzy (the paper's navigator, default), goal, apf, vfh, dwa, orca, orca-oracle",
+        help="fuzzy (the paper's navigator), goal, apf, vfh, dwa, orca, orca-oracle "
+        "(orca needs the orca extra: pip install 'fuzzynav[orca]') (default: %(default)s)",
     )
     r.add_argument(
         "--log-every",
         type=_log_every,
         default=1,
         metavar="K",
-        help="log every K-th tick (default 1: every tick); 0 = outcomes only "
-        "(first and final state; events are exact at every level)",
+        help="log every K-th tick; 1 = every tick, 0 = outcomes only (first and final "
+        "state; events are exact at every level) (default: %(default)s)",
     )
     r.add_argument("--no-figures", action="store_true", help="write the log only")
     r.add_argument("--animate", action="store_true", help="also write run.gif (20 fps, 2x)")
@@ -485,11 +488,13 @@ def build_parser() -> argparse.ArgumentParser:
         "scenarios", help="list the built-in scenarios, list or generate scenario families"
     )
     s.set_defaults(func=cmd_scenarios)
-    ssub = s.add_subparsers(dest="scenarios_command", required=False)
+    ssub = s.add_subparsers(
+        dest="scenarios_command", required=False, help="without one: list the built-in scenarios"
+    )
     ssub.add_parser("families", help="list the scenario families and their parameters")
     gen = ssub.add_parser("generate", help="write a scenario of a family (YAML)")
     gen.add_argument("family", help="a family name (see `fuzzynav scenarios families`)")
-    gen.add_argument("--seed", type=_seed, default=0, help="seed (default: 0)")
+    gen.add_argument("--seed", type=_seed, default=0, help="seed (default: %(default)s)")
     gen.add_argument(
         "--param", "-p", type=_param, action="append", metavar="KEY=VALUE",
         help="a family parameter (repeatable); the value is read as YAML, e.g. n=8",
@@ -497,38 +502,54 @@ def build_parser() -> argparse.ArgumentParser:
     gen.add_argument("--out", "-o", help="YAML file to write (default: standard output)")
 
     c = sub.add_parser("check", help="validate a scenario without running it")
-    c.add_argument("scenario")
+    c.add_argument("scenario", help="built-in name (see `fuzzynav scenarios`) or YAML path")
     c.set_defaults(func=cmd_check)
 
     pl = sub.add_parser("plot", help="redraw the figures of a saved run")
-    pl.add_argument("run_dir")
+    pl.add_argument("run_dir", help="a run directory written by `fuzzynav run`")
     pl.add_argument("--out", "-o", help="where to write the figures (default: RUN_DIR)")
     pl.set_defaults(func=cmd_plot)
 
     an = sub.add_parser("animate", help="animate a saved run (GIF or MP4)")
-    an.add_argument("run_dir")
-    an.add_argument("--out", "-o", help="run.gif or run.mp4 (default: RUN_DIR/run.gif)")
-    an.add_argument("--fps", type=_fps, default=20, help="frames per second (whole)")
-    an.add_argument("--speed", type=_positive, default=1.0, help="simulated s per video s")
-    an.add_argument("--quiet", "-q", action="store_true")
+    an.add_argument("run_dir", help="a run directory written by `fuzzynav run`")
+    an.add_argument(
+        "--out",
+        "-o",
+        help="run.gif or run.mp4 (MP4 needs the mp4 extra: pip install 'fuzzynav[mp4]') "
+        "(default: RUN_DIR/run.gif)",
+    )
+    an.add_argument(
+        "--fps", type=_fps, default=20, help="frames per second, whole (default: %(default)s)"
+    )
+    an.add_argument(
+        "--speed",
+        type=_positive,
+        default=1.0,
+        help="simulated seconds per second of video (default: %(default)s)",
+    )
+    an.add_argument("--quiet", "-q", action="store_true", help="no progress bar")
     an.set_defaults(func=cmd_animate)
 
     fr = sub.add_parser("frames", help="a grid of snapshots of a saved run (Fig. 11 a-j)")
-    fr.add_argument("run_dir")
+    fr.add_argument("run_dir", help="a run directory written by `fuzzynav run`")
     fr.add_argument("--times", type=_times, help="comma-separated times [s], e.g. 5,10,15")
     fr.add_argument("--auto", action="store_true", help="pick the moments robots enter OA")
     fr.add_argument("--out", "-o", help="PNG file (default: RUN_DIR/frames.png)")
     fr.set_defaults(func=cmd_frames)
 
     rp = sub.add_parser("replay", help="write a self-contained HTML replay of a saved run")
-    rp.add_argument("run_dir")
+    rp.add_argument("run_dir", help="a run directory written by `fuzzynav run`")
     rp.add_argument("--out", "-o", help="HTML file (default: RUN_DIR/replay.html)")
     rp.set_defaults(func=cmd_replay)
 
     ct = sub.add_parser("controllers", help="show or plot the fuzzy controllers")
-    ct.add_argument("action", choices=["show", "plot"])
+    ct.add_argument(
+        "action",
+        choices=["show", "plot"],
+        help="show: print the YAML; plot: membership functions and control surfaces",
+    )
     ct.add_argument("names", nargs="*", help="built-in names or YAML paths (default: both)")
-    ct.add_argument("--out", "-o", default=".", help="folder for `plot` (default: .)")
+    ct.add_argument("--out", "-o", default=".", help="folder for `plot` (default: %(default)s)")
     ct.set_defaults(func=cmd_controllers)
 
     from fuzzynav.bench import command as bc
@@ -538,8 +559,13 @@ def build_parser() -> argparse.ArgumentParser:
     b.add_argument("--planners", type=bc.planners_arg, help="e.g. fuzzy,apf (default: suite's)")
     b.add_argument("--seeds", type=bc.seeds_arg, help="N (0..N-1), A..B or 3,5,8 (default: suite)")
     b.add_argument("--workers", type=bc.workers_arg, help="local processes (default: all cores)")
-    b.add_argument("--db", default="results.sqlite", help="results (default: results.sqlite)")
-    b.add_argument("--scheduler", help="Dask scheduler tcp://HOST:8786 (or $FUZZYNAV_SCHEDULER)")
+    b.add_argument("--db", default="results.sqlite", help="results database (default: %(default)s)")
+    b.add_argument(
+        "--scheduler",
+        help="address of an existing Dask scheduler, e.g. tcp://127.0.0.1:8786 (needs the dask "
+        "extra; see docs/dask.md before connecting to one) (default: $FUZZYNAV_SCHEDULER, "
+        "else local processes)",
+    )
     b.add_argument("--retry-errors", action="store_true", help="rerun stored error/timeout runs")
     b.add_argument("--quiet", "-q", action="store_true", help="no progress bar; summary only")
     b.set_defaults(func=cmd_bench)
@@ -547,7 +573,12 @@ def build_parser() -> argparse.ArgumentParser:
     rep = sub.add_parser("report", help="tables and plots of a benchmark's results database")
     rep.add_argument("db", help="results database written by `fuzzynav bench`")
     rep.add_argument("--out", "-o", help="also write report.md and PNG figures in this folder")
-    rep.add_argument("--worst", type=_seed, default=3, help="worst-case path graphs per family")
+    rep.add_argument(
+        "--worst",
+        type=_seed,
+        default=3,
+        help="worst-case path graphs per family, with --out (default: %(default)s)",
+    )
     rep.set_defaults(func=cmd_report)
     return p
 
