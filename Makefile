@@ -1,10 +1,14 @@
 # `make test` is the README's test command and what CI runs (.ci/run).
 .PHONY: test run docs
 
+# The test tools (pytest, ruff, Playwright, Dask, ...) and every extra go into a
+# project-local venv, .venv/, not into the system's Python; chromium is the only system
+# package the tests need (see scripts/install-test-deps.sh for what that changes).
 test:
 	bash scripts/install-test-deps.sh
-	python3 -m pip install -e '.[test]'
-	python3 -m pytest
+	test -x .venv/bin/python3 || python3 -m venv .venv
+	.venv/bin/python3 -m pip install -q -e '.[test]'
+	PATH="$(CURDIR)/.venv/bin:$$PATH" .venv/bin/python3 -m pytest
 
 # The main job: the paper's moving-obstacle experiment on the defaults.
 run:
