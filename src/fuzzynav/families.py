@@ -67,6 +67,7 @@ import numpy as np
 from numpy.typing import NDArray
 from pydantic import ValidationError
 
+from fuzzynav import fpmath as fm
 from fuzzynav.config import Config
 from fuzzynav.errors import did_you_mean
 from fuzzynav.geometry import point_segment_distance
@@ -557,7 +558,7 @@ def circle(
     check.at_least("jitter", jitter, 0.0)
     r = robot_radius
     need = 2 * r + SPARE
-    chord = 2 * radius * math.sin(math.pi / n) if n > 1 else math.inf
+    chord = 2 * radius * fm.sin(math.pi / n) if n > 1 else math.inf
     if chord - 2 * jitter < need:
         raise check.fail(
             "n",
@@ -573,8 +574,8 @@ def circle(
         angle = 2 * math.pi * i / n
         rho = jitter * math.sqrt(rng.uniform())
         phi = rng.uniform(0, 2 * math.pi)
-        s = _qp((c + radius * math.cos(angle) + rho * math.cos(phi),
-                 c + radius * math.sin(angle) + rho * math.sin(phi)))  # fmt: skip
+        s = _qp((c + radius * fm.cos(angle) + rho * fm.cos(phi),
+                 c + radius * fm.sin(angle) + rho * fm.sin(phi)))  # fmt: skip
         pairs.append((s, _qp((2 * c - s[0], 2 * c - s[1]))))
     return Layout(robots=pairs, robot_radius=r, arena=(side, side))
 
@@ -613,13 +614,15 @@ def random_disks(
         check.at_least("k", k, 0)
         count, param = k, "k"
     else:
-        mean_area = math.pi * (radius_min**2 + radius_min * radius_max + radius_max**2) / 3
+        # x * x, not x**2: Python's float power calls libm's pow (CPU-dependent bits)
+        r_lo, r_hi = radius_min, radius_max
+        mean_area = math.pi * (r_lo * r_lo + r_lo * r_hi + r_hi * r_hi) / 3
         count, param = round(density * size * size / mean_area), "density"
     r = robot_radius
     # no more centres fit, 2 radius_min + 2 r + SPARE apart, than a hexagonal packing of
     # their half-spacing disks in the box grown by that spacing
     sep = 2 * radius_min + 2 * r + SPARE
-    most = math.floor(2 * (size + sep) ** 2 / (math.sqrt(3) * sep**2))
+    most = math.floor(2 * (size + sep) * (size + sep) / (math.sqrt(3) * sep * sep))
     if count > most:
         raise check.fail(
             param, f"{count} static disks asked, at most {most} fit in the box (too dense)"
@@ -732,7 +735,7 @@ def _grid_disk(
         for (x, y), need in [(e, radius + r + SPARE) for e in ends] + [
             (c2, radius + r2 + 2 * r + SPARE) for c2, r2 in disks
         ]:
-            slack = np.minimum(slack, np.hypot(gx - x, gy - y) - need)
+            slack = np.minimum(slack, fm.np_hypot(gx - x, gy - y) - need)
         slack = np.where(slack >= 1e-9, slack, np.inf)
         k = int(np.argmin(slack))
         if np.isfinite(slack[k]):
@@ -873,7 +876,7 @@ def random_walk(
             h = heading + math.radians(turn) * g.standard_normal(50)
             length = g.uniform(step_min, step_max, size=50)
             here = np.array(verts[-1])
-            ends = np.round(here + length[:, None] * np.stack([np.cos(h), np.sin(h)], 1), 3)
+            ends = np.round(here + length[:, None] * np.stack([fm.np_cos(h), fm.np_sin(h)], 1), 3)
             ok = np.all((ends >= 0.0) & (ends <= size), axis=1)
             if len(points):
                 starts = np.broadcast_to(here, ends.shape)
@@ -986,7 +989,7 @@ def _star_polygon(
     scale = rng.uniform(0.35, 1.0, size=count) if concave else rng.uniform(0.8, 1.0, size=count)
     c = rng.uniform(0.0, size, size=2)
     pts = [
-        _qp((c[0] + outer * s * math.cos(a), c[1] + outer * s * math.sin(a)))
+        _qp((c[0] + outer * s * fm.cos(a), c[1] + outer * s * fm.sin(a)))
         for a, s in zip(angles, scale, strict=True)
     ]
     if not concave:

@@ -21,6 +21,7 @@ from dataclasses import dataclass
 import numpy as np
 from numpy.typing import NDArray
 
+from fuzzynav import fpmath as fm
 from fuzzynav.config import Config
 from fuzzynav.controllers.base import Decision, Observation, register_controller
 from fuzzynav.geometry import wrap_deg, wrap_rad
@@ -96,7 +97,7 @@ def sensed_points(
     ang = heading[:, None] + SENSOR_BEARINGS_RAD[None, :]
     reach = radius[:, None] + readings
     points = np.stack(
-        [centre[:, 0:1] + reach * np.cos(ang), centre[:, 1:2] + reach * np.sin(ang)], axis=-1
+        [centre[:, 0:1] + reach * fm.np_cos(ang), centre[:, 1:2] + reach * fm.np_sin(ang)], axis=-1
     )
     return points, readings < rho
 
@@ -115,8 +116,8 @@ def goal_inputs(
         sign convention of the paper's TO-FLC (SPEC §5)
     """
     delta = target - centre
-    distance = np.hypot(delta[:, 0], delta[:, 1])
-    bearing = np.arctan2(delta[:, 1], delta[:, 0])
+    distance = fm.np_hypot(delta[:, 0], delta[:, 1])
+    bearing = fm.np_arctan2(delta[:, 1], delta[:, 0])
     Psi = wrap_deg(np.degrees(heading - bearing))
     return distance, bearing, distance / radius, Psi
 
@@ -182,7 +183,7 @@ def drive_toward(
     v : (N,) [units/s]; omega : (N,) [rad/s]
     """
     err = wrap_rad(direction - heading)
-    return speed * np.maximum(np.cos(err), 0.0), turn_gain * err
+    return speed * np.maximum(fm.np_cos(err), 0.0), turn_gain * err
 
 
 def make_decision(
@@ -242,9 +243,9 @@ class OdometryVelocity:
         dtheta = wrap_rad(odom[:, 2] - prev[:, 2])
         step = odom[:, :2] - prev[:, :2]
         mid = prev[:, 2] + 0.5 * dtheta
-        along = step[:, 0] * np.cos(mid) + step[:, 1] * np.sin(mid)
-        chord = np.copysign(np.hypot(step[:, 0], step[:, 1]), along)
-        v = chord / (dt * np.sinc(dtheta / (2.0 * np.pi)))
+        along = step[:, 0] * fm.np_cos(mid) + step[:, 1] * fm.np_sin(mid)
+        chord = np.copysign(fm.np_hypot(step[:, 0], step[:, 1]), along)
+        v = chord / (dt * fm.sinc(dtheta / (2.0 * np.pi)))
         return v, dtheta / dt
 
 
@@ -343,7 +344,7 @@ class ApfParams:
 
 #: Sine of the angle by which the first vortex sense of an encounter may point behind the
 #: target direction and still be counter-clockwise (a bias that breaks exact ties).
-_VORTEX_SIDE_TOL = np.sin(np.radians(10.0))
+_VORTEX_SIDE_TOL = fm.np_sin(np.radians(10.0))
 
 
 def apf_force(
@@ -405,7 +406,7 @@ def apf_force(
     point is within rho_0)
     """
     to_goal = target - centre
-    dist = np.hypot(to_goal[:, 0], to_goal[:, 1])
+    dist = fm.np_hypot(to_goal[:, 0], to_goal[:, 1])
     attraction = to_goal / np.maximum(dist, params.conic_distance)[:, None]
 
     rho = np.maximum(gaps, params.min_gap)
@@ -414,16 +415,16 @@ def apf_force(
         near, params.repulsion_gain * (1.0 / rho - 1.0 / params.influence) / rho**2, 0.0
     )
     away = centre[:, None, :] - points
-    norm = np.hypot(away[..., 0], away[..., 1])
+    norm = fm.np_hypot(away[..., 0], away[..., 1])
     n = away / np.maximum(norm, 1e-12)[..., None]
     repulsion = (magnitude[..., None] * n).sum(axis=1)
     influenced = np.asarray(near.any(axis=1), dtype=bool)
     sense = np.zeros(centre.shape[0]) if side is None else np.asarray(side, dtype=float)
     turned = np.stack([-repulsion[:, 1], repulsion[:, 0]], axis=-1)  # J F_rep
-    size = np.hypot(turned[:, 0], turned[:, 1])
+    size = fm.np_hypot(turned[:, 0], turned[:, 1])
     toward = (turned * to_goal).sum(axis=1) / np.maximum(dist, 1e-12)  # of J F_rep
     first = np.where(toward >= -_VORTEX_SIDE_TOL * size, 1.0, -1.0)
-    flip = np.sin(np.radians(params.vortex_flip_deg)) * size
+    flip = fm.np_sin(np.radians(params.vortex_flip_deg)) * size
     kept = np.where(sense * toward < -flip, -sense, sense)
     sense = np.where(influenced, np.where(sense == 0, first, kept), 0.0)
     if params.vortex > 0:
@@ -472,9 +473,9 @@ class ApfPlanner:
             centre, obs.target, points, obs.readings, echo, p, self._side
         )
         force = att + rep
-        strength = np.minimum(np.hypot(force[:, 0], force[:, 1]), 1.0)
+        strength = np.minimum(fm.np_hypot(force[:, 0], force[:, 1]), 1.0)
         speed = np.minimum(strength * rob.v_max, goal_speed(dist, rob.v_max, p.approach_gain))
-        direction = np.arctan2(force[:, 1], force[:, 0])
+        direction = fm.np_arctan2(force[:, 1], force[:, 0])
         v, omega = drive_toward(heading, direction, speed, p.turn_gain)
         command = unicycle_to_command(v, omega, rob.v_max, rob.wheel_base)
         return make_decision(command, obs.active, near, D, Psi)
@@ -559,12 +560,12 @@ def vfh_histogram(
     ``k * sector_deg`` [deg, world frame]
     """
     rel = points - centre[:, None, :]
-    d = np.hypot(rel[..., 0], rel[..., 1])
-    beta = np.arctan2(rel[..., 1], rel[..., 0])
+    d = fm.np_hypot(rel[..., 0], rel[..., 1])
+    beta = fm.np_arctan2(rel[..., 1], rel[..., 0])
     reach = (radius + params.window)[:, None]
     m = np.where(echo & (d < reach), 1.0 - (d / reach) ** 2, 0.0)
     ratio = (radius[:, None] + params.safety) / np.maximum(d, 1e-12)
-    gamma = np.arcsin(np.minimum(ratio, 1.0))
+    gamma = fm.np_arcsin(np.minimum(ratio, 1.0))
     if params.beam_spread:
         gamma = gamma + np.radians(beam_half_angle)
     centres = np.radians(params.sector_deg) * np.arange(params.n_sectors)

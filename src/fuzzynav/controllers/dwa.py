@@ -17,6 +17,7 @@ from dataclasses import dataclass
 import numpy as np
 from numpy.typing import NDArray
 
+from fuzzynav import fpmath as fm
 from fuzzynav.config import Config
 from fuzzynav.controllers.base import Decision, Observation, register_controller
 from fuzzynav.controllers.baselines import (
@@ -125,13 +126,13 @@ def arc_pose(
     -------
     centre : (..., 2) [units]; heading : (...) [rad, not wrapped]
     """
-    axle = centre - axle_offset * np.stack([np.cos(heading), np.sin(heading)], axis=-1)
+    axle = centre - axle_offset * np.stack([fm.np_cos(heading), fm.np_sin(heading)], axis=-1)
     dtheta = omega * t
-    chord = v * t * np.sinc(dtheta / (2.0 * np.pi))
+    chord = v * t * fm.sinc(dtheta / (2.0 * np.pi))
     mid = heading + 0.5 * dtheta
     new_heading = heading + dtheta
-    new_axle = axle + chord[..., None] * np.stack([np.cos(mid), np.sin(mid)], axis=-1)
-    offset = axle_offset * np.stack([np.cos(new_heading), np.sin(new_heading)], axis=-1)
+    new_axle = axle + chord[..., None] * np.stack([fm.np_cos(mid), fm.np_sin(mid)], axis=-1)
+    offset = axle_offset * np.stack([fm.np_cos(new_heading), fm.np_sin(new_heading)], axis=-1)
     return new_axle + offset, new_heading
 
 
@@ -186,7 +187,7 @@ def _contact_time(
 ) -> FloatArray:
     """The body of :func:`arc_contact_time` (floating-point warnings silenced there)."""
     cx, cy = centre[..., 0], centre[..., 1]
-    cos_t, sin_t = np.cos(heading), np.sin(heading)
+    cos_t, sin_t = fm.np_cos(heading), fm.np_sin(heading)
     dx, dy = points[..., 0] - cx, points[..., 1] - cy
     dist2 = dx * dx + dy * dy
     reach2 = np.asarray(reach, dtype=float) ** 2
@@ -208,8 +209,8 @@ def _contact_time(
     e2 = ex * ex + ey * ey
     Re = np.sqrt(R2 * e2)
     kappa = (R2 + e2 - reach2) / (2.0 * Re)
-    half = np.arccos(np.clip(kappa, -1.0, 1.0))
-    delta = np.arctan2(ry, rx) - np.arctan2(ey, ex)
+    half = fm.np_arccos(np.clip(kappa, -1.0, 1.0))
+    delta = fm.np_arctan2(ry, rx) - fm.np_arctan2(ey, ex)
     sweep = np.where(omega > 0, -half - delta, delta - half)
     t_arc = np.mod(sweep, 2.0 * np.pi) / abs_w
     t_arc = np.where((Re == 0) | ~(kappa <= 1.0), np.inf, np.where(kappa <= -1.0, 0.0, t_arc))
@@ -276,7 +277,7 @@ def admissible_samples(
     c = centre[:, None, None, :]
     th = heading[:, None, None]
     pts = points[:, None, :, :]  # (N, 1, K, 2)
-    gap_now = np.hypot(*(points - centre[:, None, :]).transpose(2, 0, 1))  # (N, K)
+    gap_now = fm.np_hypot(*(points - centre[:, None, :]).transpose(2, 0, 1))  # (N, K)
     extra = np.array([p.margin, p.safety])[:, None, None]
     # a point already nearer than r + extra must not come any nearer
     reach = np.minimum(radius[None, :, None] + extra, gap_now[None] * _NO_NEARER)
@@ -350,13 +351,13 @@ def dwa_select(
         centre[:, None, :], heading[:, None], v, omega, p.heading_time, rob.axle_offset
     )
     to_goal = target[:, None, :] - pos
-    err = np.mod(np.arctan2(to_goal[..., 1], to_goal[..., 0]) - head + np.pi, 2 * np.pi) - np.pi
+    err = np.mod(fm.np_arctan2(to_goal[..., 1], to_goal[..., 0]) - head + np.pi, 2 * np.pi) - np.pi
     heading_score = 1.0 - np.abs(err) / np.pi
     with np.errstate(invalid="ignore"):
         travel = np.where(soft > 0, np.abs(v) * soft, 0.0)  # inf * 0 (spin, never) -> nan
     travel = np.where(np.isnan(travel), np.inf, travel)
     clearance_score = np.minimum(travel, p.clearance_distance) / p.clearance_distance
-    dist = np.hypot(*(target - centre).T)
+    dist = fm.np_hypot(*(target - centre).T)
     v_pref = goal_speed(dist, rob.v_max, p.approach_gain)[:, None]
     velocity_score = 1.0 - np.abs(v - v_pref) / rob.v_max
     alpha = p.heading_weight * np.broadcast_to(heading_scale, (n,))[:, None]
@@ -421,7 +422,7 @@ class DwaPlanner:
         wheels = np.clip(np.stack([v - half, v + half], axis=1), -rob.v_max, rob.v_max)
         points, echo = sensed_points(centre, heading, obs.radius, obs.readings, cfg.sensors.range)
         p, dt = self.params, cfg.dt
-        dist = np.hypot(*(obs.target - centre).T)
+        dist = fm.np_hypot(*(obs.target - centre).T)
         slow = (np.abs(v) < p.stuck_speed) & (dist > 2 * cfg.navigator.goal_tolerance)
         self._slow = np.where(slow, self._slow + dt, 0.0)
         start = (self._slow >= p.stuck_time - 1e-9) & (self._recovery <= 0)

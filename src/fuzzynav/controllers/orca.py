@@ -38,6 +38,7 @@ import numpy as np
 import pyrvo
 from numpy.typing import NDArray
 
+from fuzzynav import fpmath as fm
 from fuzzynav.config import Config
 from fuzzynav.controllers.base import Decision, Observation, Truth, register_controller
 from fuzzynav.controllers.baselines import (
@@ -162,10 +163,11 @@ def disk_polygon(center: FloatArray, radius: float, sides: int) -> list[tuple[fl
     RVO2 needs static obstacles as counter-clockwise polygons; the polygon contains the
     disk (its apothem is ``radius``). Returns ``sides`` points [units].
     """
-    circum = radius / np.cos(np.pi / sides)
+    circum = radius / fm.np_cos(np.pi / sides)
     ang = 2.0 * np.pi * np.arange(sides) / sides
     return [
-        (float(x), float(y)) for x, y in center + circum * np.stack([np.cos(ang), np.sin(ang)], 1)
+        (float(x), float(y))
+        for x, y in center + circum * np.stack([fm.np_cos(ang), fm.np_sin(ang)], 1)
     ]
 
 
@@ -246,7 +248,7 @@ def orca_velocities(
     (K, 2) new velocities of the agents [units/s, same frame]
     """
     p = params
-    speed = np.hypot(bodies.velocities[:, 0], bodies.velocities[:, 1])
+    speed = fm.np_hypot(bodies.velocities[:, 0], bodies.velocities[:, 1])
     moving = speed >= p.static_speed
     movers = np.flatnonzero(moving).tolist()
     n_deciding = positions.shape[0]
@@ -349,7 +351,7 @@ def closest_feasible_velocity(
     """
     pref = np.asarray(preferred, dtype=float)
     cands = [pref]
-    norm = float(np.hypot(*pref))
+    norm = float(fm.np_hypot(*pref))
     if norm > 0:
         cands.append(pref * (v_max / norm))
     rel = pref[None, :] - point
@@ -369,13 +371,13 @@ def closest_feasible_velocity(
         t = (diff[:, 0] * direction[j, 1] - diff[:, 1] * direction[j, 0]) / np.where(par, den, 1.0)
         cands.extend((point[i] + direction[i] * t[:, None])[par])
     c = np.array(cands, dtype=float).reshape(-1, 2)
-    inside = np.hypot(c[:, 0], c[:, 1]) <= v_max * (1.0 + 1e-9) + 1e-9
+    inside = fm.np_hypot(c[:, 0], c[:, 1]) <= v_max * (1.0 + 1e-9) + 1e-9
     rel = point[None, :, :] - c[:, None, :]
     det = direction[None, :, 0] * rel[..., 1] - direction[None, :, 1] * rel[..., 0]
     feasible = inside & (det <= _LINE_TOL).all(axis=1)
     if not feasible.any():
         return None
-    cost = np.where(feasible, np.hypot(*(c - pref).T), np.inf)
+    cost = np.where(feasible, fm.np_hypot(*(c - pref).T), np.inf)
     return c[int(np.argmin(cost))]
 
 
@@ -433,7 +435,7 @@ def cluster_readings(
             r = max(params.neighbor_radius, 0.5 * span)
             mean = pts.mean(axis=0)
             away = mean - centre
-            centers.append(mean + r * away / max(float(np.hypot(*away)), 1e-12))
+            centers.append(mean + r * away / max(float(fm.np_hypot(*away)), 1e-12))
             radii.append(r)
         else:
             seg_a.extend(pts[:-1])
@@ -465,11 +467,11 @@ class _OrcaBase:
         """
         v_max = self.config.robot.v_max
         delta = target - centre
-        dist = np.hypot(delta[:, 0], delta[:, 1])
+        dist = fm.np_hypot(delta[:, 0], delta[:, 1])
         speed = goal_speed(dist, v_max, self.params.approach_gain)
         bias = np.where(gap < self.params.bias_distance, np.radians(self.params.bias_deg), 0.0)
-        ang = np.arctan2(delta[:, 1], delta[:, 0]) - bias
-        return speed[:, None] * np.stack([np.cos(ang), np.sin(ang)], axis=1)
+        ang = fm.np_arctan2(delta[:, 1], delta[:, 0]) - bias
+        return speed[:, None] * np.stack([fm.np_cos(ang), fm.np_sin(ang)], axis=1)
 
     def _decide(
         self,
@@ -481,11 +483,11 @@ class _OrcaBase:
         Psi: FloatArray,
     ) -> Decision:
         rob = self.config.robot
-        direction = np.arctan2(new_velocity[:, 1], new_velocity[:, 0])
-        speed = np.hypot(new_velocity[:, 0], new_velocity[:, 1])
+        direction = fm.np_arctan2(new_velocity[:, 1], new_velocity[:, 0])
+        speed = fm.np_hypot(new_velocity[:, 0], new_velocity[:, 1])
         v, omega = drive_toward(heading, direction, speed, self.params.turn_gain)
         command = unicycle_to_command(v, omega, rob.v_max, rob.wheel_base)
-        gap = np.hypot(*(new_velocity - preferred).T)
+        gap = fm.np_hypot(*(new_velocity - preferred).T)
         return make_decision(command, obs.active, gap > self.params.avoid_tolerance, D, Psi)
 
 
@@ -521,13 +523,13 @@ class SensedOrca(_OrcaBase):
         prev_c, prev_v = self._prev_centers[i], self._prev_velocities[i]
         vel = np.zeros_like(centers)
         if prev_c.shape[0] and centers.shape[0]:
-            dist = np.hypot(*(centers[:, None, :] - prev_c[None, :, :]).transpose(2, 0, 1))
+            dist = fm.np_hypot(*(centers[:, None, :] - prev_c[None, :, :]).transpose(2, 0, 1))
             j = np.argmin(dist, axis=1)
             matched = dist[np.arange(centers.shape[0]), j] <= p.match_gate
             raw = (centers - prev_c[j]) / dt
             smooth = p.velocity_smoothing * raw + (1 - p.velocity_smoothing) * prev_v[j]
             cap = p.max_body_speed * self.config.robot.v_max
-            norm = np.hypot(smooth[:, 0], smooth[:, 1])
+            norm = fm.np_hypot(smooth[:, 0], smooth[:, 1])
             smooth *= np.minimum(1.0, cap / np.maximum(norm, 1e-12))[:, None]
             vel = np.where(matched[:, None], smooth, 0.0)
         self._prev_centers[i], self._prev_velocities[i] = centers, vel
@@ -540,7 +542,7 @@ class SensedOrca(_OrcaBase):
         centre, heading = body_pose(obs.odom, rob.axle_offset)
         _, _, D, Psi = goal_inputs(centre, heading, obs.target, obs.radius)
         v, _ = self._velocity.update(obs.odom, cfg.dt)
-        own = v[:, None] * np.stack([np.cos(heading), np.sin(heading)], axis=1)
+        own = v[:, None] * np.stack([fm.np_cos(heading), fm.np_sin(heading)], axis=1)
         preferred = self._preferred(centre, obs.target, obs.readings.min(axis=1))
         points, echo = sensed_points(centre, heading, obs.radius, obs.readings, cfg.sensors.range)
         new = np.zeros_like(preferred)
@@ -565,7 +567,7 @@ def _nearest_gap(truth: Truth, radius: FloatArray) -> FloatArray:
     c = truth.centers
     others = np.concatenate([c, truth.obstacle_centers])
     r_others = np.concatenate([radius, truth.obstacle_radii])
-    d = np.hypot(*(c[:, None, :] - others[None, :, :]).transpose(2, 0, 1))
+    d = fm.np_hypot(*(c[:, None, :] - others[None, :, :]).transpose(2, 0, 1))
     gap = d - radius[:, None] - r_others[None, :]
     n = c.shape[0]
     gap[np.arange(n), np.arange(n)] = np.inf
