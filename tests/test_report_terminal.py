@@ -124,3 +124,24 @@ def test_column_groups_cover_every_column_once_and_fit(widths, width):
     # greedy: the next group's first column would not have fitted in the previous group
     for a, b in itertools.pairwise(groups):
         assert 1 + sum(widths[i] + 3 for i in [*a, b[1]]) > width
+
+
+def test_names_in_the_report_print_literally(results_db, tmp_path):
+    """A family or planner name that looks like rich markup is printed as it is."""
+    import shutil
+    import sqlite3
+
+    db = tmp_path / "markup.sqlite"
+    shutil.copy(results_db, db)
+    with sqlite3.connect(db) as conn:
+        family = conn.execute("SELECT family FROM runs LIMIT 1").fetchone()[0]
+        conn.execute("UPDATE runs SET family = ? WHERE family = ?", ("[red]fam[/red]", family))
+    proc = subprocess.run(
+        [sys.executable, "-c", "from fuzzynav.cli import main; main()", "report", str(db)],
+        capture_output=True,
+        text=True,
+        env={**os.environ, "COLUMNS": "200"},
+        check=False,
+    )
+    assert proc.returncode == 0, proc.stderr
+    assert "[red]fam[/red]" in proc.stdout

@@ -953,10 +953,11 @@ def report_command(
     reports = family_reports(results)
     # Tables are split to fit the terminal; piped output is not cut to 80 columns.
     width = report_width()
-    console = Console(highlight=False, width=width)
+    # names and paths are printed literally: no rich markup or emoji codes in them
+    console = Console(highlight=False, markup=False, emoji=False, width=width)
     print_report(console, results, reports, width)
     if out is not None:
-        err = Console(stderr=True, highlight=False)
+        err = Console(stderr=True, highlight=False, markup=False, emoji=False)
         files = write_report(
             results, reports, Path(out), worst=worst, progress=lambda s: err.print(s)
         )

@@ -262,7 +262,7 @@ def _dask_backend(address: str) -> _Backend:
         ) from None
     try:
         client = Client(address, timeout=DASK_CONNECT_TIMEOUT, set_as_default=False)
-    except (OSError, TimeoutError, ValueError) as exc:
+    except (OSError, TimeoutError, ValueError, TypeError) as exc:  # TypeError: tls:// unset
         raise InputError(
             address, "--scheduler", f"cannot connect to the Dask scheduler: {exc}"
         ) from None
