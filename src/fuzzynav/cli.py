@@ -131,6 +131,7 @@ def _write_figures(traj: Any, out: Path) -> list[Path]:
 def cmd_run(args: argparse.Namespace) -> int:
     from fuzzynav.controllers import controller_names
     from fuzzynav.io import load_config, load_scenario
+    from fuzzynav.jit import prepare as prepare_kernels
     from fuzzynav.runlog import save_run
     from fuzzynav.simulate import run
 
@@ -140,6 +141,7 @@ def cmd_run(args: argparse.Namespace) -> int:
     scenario = load_scenario(args.scenario)
     config = load_config(args.config)
     out = _output_dir(Path(args.out) if args.out else Path("runs") / scenario.name)
+    prepare_kernels(config, args.controller, quiet=args.quiet)  # says so if it compiles
     con = _console(args.quiet)
     bar = ProgressBar(
         scenario.name,
@@ -447,6 +449,12 @@ def _output_dir(path: Path) -> Path:
     return path
 
 
+def cmd_compile(args: argparse.Namespace) -> int:
+    from fuzzynav.jit import main as compile_main
+
+    return compile_main(["--quiet"] if args.quiet else [])
+
+
 def build_parser() -> argparse.ArgumentParser:
     p = _Parser(
         prog="fuzzynav",
@@ -543,6 +551,10 @@ def build_parser() -> argparse.ArgumentParser:
     b.add_argument("--retry-errors", action="store_true", help="rerun stored error/timeout runs")
     b.add_argument("--quiet", "-q", action="store_true", help="no progress bar; summary only")
     b.set_defaults(func=cmd_bench)
+
+    cp = sub.add_parser("compile", help="compile the numba kernels now (else the first run does)")
+    cp.add_argument("--quiet", "-q", action="store_true")
+    cp.set_defaults(func=cmd_compile)
 
     rep = sub.add_parser("report", help="tables and plots of a benchmark's results database")
     rep.add_argument("db", help="results database written by `fuzzynav bench`")
