@@ -304,7 +304,8 @@ def main(argv: Sequence[str] | None = None) -> int:
     start = time.perf_counter()
     todo = compile_missing(KERNELS, quiet=quiet)
     if not quiet:
-        done = f"compiled {len(todo)} kernels in {time.perf_counter() - start:.1f} s"
+        took = time.perf_counter() - start
+        done = f"compiled {len(todo)} kernel{'s' * (len(todo) != 1)} in {took:.1f} s"
         print(f"fuzzynav: {done if todo else 'all kernels were already compiled'}")
         for d in cache_dirs():
             print(f"  cache: {d}")
