@@ -4,9 +4,10 @@ numba compiles a kernel the first time it is called with new argument types and 
 the machine code in its disk cache (``cache=True``). The first run after an install
 therefore compiles the seven kernels of a simulation (sensing, collision check,
 kinematics, and for the paper's navigator its three kernels and the fuzzy inference):
-some 14 s of CPU on a 2-core AMD EPYC VM, where a run with the cache filled loads them
-in about 0.5 s. This module knows which kernels a run calls and with which argument
-types (:data:`KERNELS`), so that it can
+about 32 s of CPU on the reference VM (2 AMD EPYC CPUs, numba 0.68), 15 s of it for the
+fuzzy inference; a run with the cache filled loads them in well under a second. This
+module knows which kernels a run calls and with which argument types
+(:data:`KERNELS`), so that it can
 
 - tell, without compiling anything, which of them are not in the cache yet
   (:func:`missing`; it reads numba's cache index files);
@@ -69,8 +70,9 @@ class Kernel:
     args : the argument types, comma-separated: ``F1``/``F2``/``F3`` a C-contiguous
         float64 array of 1/2/3 dimensions, ``R`` before it read-only, ``A`` after it any
         layout; ``I1`` int64, ``B1`` bool, ``S1`` int8 arrays; ``f8``, ``i8`` scalars
-    seconds : CPU seconds its compilation took on the reference machine (2-core AMD EPYC
-        VM, numba 0.68), used to split the work and to announce how long it takes
+    seconds : CPU seconds its compilation took on the reference VM (2 AMD EPYC CPUs,
+        numba 0.68; ``benchmarks/cold_start.py --breakdown``), used to split the work
+        and to announce how long it takes
     """
 
     module: str
@@ -110,36 +112,36 @@ KERNELS: dict[str, Kernel] = {
             "fuzzynav.spatial",
             "check_bodies",
             "F2, f8, F1, F2, F1, F2, F1, F2, F2, F2, B1, B1, f8",
-            3.2,
+            7.4,
         ),
         Kernel(
             "fuzzynav.spatial",
             "noiseless_readings",
             "F2, F1A, RF1, F1, I1, f8, f8, f8, f8, F2, F1, F2, F2",
-            2.6,
+            4.5,
         ),
         Kernel(
             "fuzzynav.spatial",
             "nearest_along_beams",
             "F2, F2, RF1, I1, f8, f8, f8, f8, F2, F1, F2, F2, f8",
-            2.3,
+            2.7,
         ),
-        Kernel("fuzzynav.kinematics", "advance", "F2, F2, F2, F2, B1, F2, f8, f8, f8, f8, f8", 0.5),
+        Kernel("fuzzynav.kinematics", "advance", "F2, F2, F2, F2, B1, F2, f8, f8, f8, f8, f8", 1.6),
         Kernel(
             "fuzzynav.controllers.paper",
             "_sense_kernel",
             "F2, F2, F1, F2, F2, F3, f8, f8, f8, f8, RF1, F1, F1, I1, F1, F3, F1, F1",
-            0.8,
+            0.9,
         ),
         Kernel(
             "fuzzynav.controllers.paper",
             "_decide_kernel",
             "F2, F2, B1, F1, F1, I1, F1, F1, F1, F1, F1, F1, I1, RF1, F2, F2, B1, B1, S1,"
             " F1, F1, F1, S1",
-            1.4,
+            1.8,
         ),
-        Kernel("fuzzynav.controllers.paper", "_finish_kernel", "F2, F2, B1, F1, B1", 0.2),
-        Kernel("fuzzynav.fuzzy.fast", "infer_rows", "F2, RF1, RI1, B1, F2", 5.5),
+        Kernel("fuzzynav.controllers.paper", "_finish_kernel", "F2, F2, B1, F1, B1", 0.5),
+        Kernel("fuzzynav.fuzzy.fast", "infer_rows", "F2, RF1, RI1, B1, F2", 15.1),
     )
 }
 
@@ -272,8 +274,7 @@ def compile_missing(
         shares = _split(todo, _workers())
         estimate = max(sum(KERNELS[n].seconds for n in s) for s in shares)
         print(
-            f"fuzzynav: compiling the numba kernels (first run only, ~{estimate:.0f} s"
-            f" on an idle machine)...",
+            f"fuzzynav: compiling the numba kernels (first run only, ~{estimate:.0f} s)...",
             file=file or sys.stderr,
             flush=True,
         )
