@@ -194,3 +194,24 @@ def test_cli_says_it_compiles_only_when_it_does(tmp_path):
     assert "compiled 1 kernel in" in step.stdout and str(tmp_path / "b") in step.stdout
     again = fuzzynav_cli(tmp_path / "b", "compile")
     assert "already compiled" in again.stdout and MESSAGE not in again.stderr
+
+
+def test_bad_controller_file_is_one_line_before_any_compiling(tmp_path):
+    # The controller is built before the kernels are compiled: a cold cache does not add
+    # the compiling message (nor a long wait) in front of the one error line.
+    cfg = tmp_path / "cfg.yaml"
+    cfg.write_text("navigator:\n  oa_flc: no/such/oa.yaml\n")
+    res = fuzzynav_cli(
+        tmp_path / "cache",
+        "run",
+        "paper-dynamic",
+        "--config",
+        str(cfg),
+        "-o",
+        str(tmp_path / "run"),
+    )
+    assert res.returncode == 2
+    lines = res.stderr.strip().splitlines()
+    assert len(lines) == 1 and "no/such/oa.yaml" in lines[0], res.stderr
+    assert "navigator.oa_flc" in lines[0] and MESSAGE not in res.stderr
+    assert not (tmp_path / "cache").exists() or not any((tmp_path / "cache").rglob("*.nbi"))

@@ -129,7 +129,7 @@ def _write_figures(traj: Any, out: Path) -> list[Path]:
 
 
 def cmd_run(args: argparse.Namespace) -> int:
-    from fuzzynav.controllers import controller_names
+    from fuzzynav.controllers import controller_names, make_controller
     from fuzzynav.io import load_config, load_scenario
     from fuzzynav.jit import prepare as prepare_kernels
     from fuzzynav.runlog import save_run
@@ -141,6 +141,7 @@ def cmd_run(args: argparse.Namespace) -> int:
     scenario = load_scenario(args.scenario)
     config = load_config(args.config)
     out = _output_dir(Path(args.out) if args.out else Path("runs") / scenario.name)
+    controller = make_controller(args.controller, config)  # bad input: before compiling
     prepare_kernels(config, args.controller, quiet=args.quiet)  # says so if it compiles
     con = _console(args.quiet)
     bar = ProgressBar(
@@ -154,7 +155,7 @@ def cmd_run(args: argparse.Namespace) -> int:
             scenario,
             config,
             seed=args.seed,
-            controller=args.controller,
+            controller=controller,
             progress=bar,
             log_every=args.log_every,
         )
