@@ -84,12 +84,11 @@ def measure(trees: dict[str, str], reps: int) -> dict[str, dict[str, list]]:
             cache = tempfile.mkdtemp(prefix="fuzzynav-cold-")
             out = tempfile.mkdtemp(prefix="fuzzynav-run-")
             env = _env(src, cache)
-            run = [sys.executable, "-m", "fuzzynav.cli", "run", "paper-dynamic"]
-            run += ["--out", out, "--quiet"]
+            run = [sys.executable, "-m", "fuzzynav.cli", "run", "paper-dynamic", "--quiet"]
             try:
-                for kind, cmd in (
-                    ("cold", run),
-                    ("warm", run),
+                for kind, cmd in (  # a new --out folder each time: no --overwrite needed
+                    ("cold", [*run, "--out", os.path.join(out, "cold")]),
+                    ("warm", [*run, "--out", os.path.join(out, "warm")]),
                     ("import", [sys.executable, "-c", "import fuzzynav.simulate"]),
                 ):
                     m = _timed(cmd, env)
