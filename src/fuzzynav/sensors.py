@@ -15,7 +15,8 @@ one per robot.
 Examples
 --------
 >>> import numpy as np
->>> from fuzzynav.config import SensorParams
+>>> from fuzzynav import fpmath as fm
+from fuzzynav.config import SensorParams
 >>> readings, hit = read_sensors(
 ...     origins=np.array([[0.0, 0.0]]), headings=np.array([0.0]), body_radii=np.array([4.0]),
 ...     disk_centers=np.array([[0.0, 0.0], [20.0, 0.0]]), disk_radii=np.array([4.0, 3.0]),
@@ -33,6 +34,7 @@ from collections.abc import Callable, Sequence
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
+from fuzzynav import fpmath as fm
 from fuzzynav.config import SensorParams
 from fuzzynav.geometry import (
     _half_angle_cos_sin,
@@ -40,6 +42,7 @@ from fuzzynav.geometry import (
     cone_segment_distance,
     point_segment_distance,
 )
+from fuzzynav.sensor_layout import N_SENSORS, SENSOR_BEARINGS_DEG, SENSOR_BEARINGS_RAD
 from fuzzynav.spatial import nearest_along_beams
 
 __all__ = [
@@ -53,27 +56,6 @@ __all__ = [
 FloatArray = NDArray[np.float64]
 IntArray = NDArray[np.intp]
 
-#: Number of proximity sensors per robot.
-N_SENSORS = 16
-
-
-def _bearings_deg() -> FloatArray:
-    # s0 = 0, then +22.5k (odd, left) and -22.5k (even, right); s15 = -180.
-    b = np.zeros(N_SENSORS)
-    for k in range(1, 8):
-        b[2 * k - 1] = 22.5 * k
-        b[2 * k] = -22.5 * k
-    b[15] = -180.0
-    b.setflags(write=False)
-    return b
-
-
-#: Sensor bearings, shape (16,) [deg, robot frame, positive to the robot's left]:
-#: 0, 22.5, -22.5, 45, -45, ..., 157.5, -157.5, -180 (SPEC §3). Read-only.
-SENSOR_BEARINGS_DEG: FloatArray = _bearings_deg()
-#: The same bearings in radians, shape (16,). Read-only.
-SENSOR_BEARINGS_RAD: FloatArray = np.radians(SENSOR_BEARINGS_DEG)
-SENSOR_BEARINGS_RAD.setflags(write=False)
 
 #: Upper bound on the number of (robot, body) pairs examined at once; larger
 #: problems are processed in blocks of robots to bound memory.
@@ -141,9 +123,10 @@ def read_sensors(
     rngs : sequence of numpy.random.Generator, length N, optional
         One generator per robot; required when ``params.noise > 0`` or
         ``params.dropout > 0``. Per call, robot ``i`` draws from ``rngs[i]``
-        exactly 16 standard normals (if noise > 0), then 16 uniforms (if
-        dropout > 0), whatever the geometry, so its stream does not depend on the
-        other robots or on what it sees.
+        exactly 16 uniforms for its noise (if noise > 0; made standard normal by
+        :func:`fuzzynav.fpmath.box_muller`), then 16 uniforms (if dropout > 0),
+        whatever the geometry, so its stream does not depend on the other robots or on
+        what it sees.
 
     Returns
     -------
@@ -241,9 +224,11 @@ def read_sensors(
         u = np.ones((n, N_SENSORS))
         for i, rng in enumerate(rngs):  # one stream per robot (SPEC §3, STYLE 4)
             if noisy:
-                z[i] = rng.standard_normal(N_SENSORS)
+                z[i] = rng.random(N_SENSORS)  # uniforms; made normal below, all at once
             if dropping:
                 u[i] = rng.random(N_SENSORS)
+        if noisy:
+            z = fm.box_muller(z)  # portable Gaussian variates (docs/reproducibility.md)
         if noisy:
             readings = np.where(echo, np.clip(readings + params.noise * z, 0.0, rho), readings)
             echo &= readings < rho

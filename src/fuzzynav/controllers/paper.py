@@ -10,11 +10,12 @@ kernels -- :func:`_sense_kernel`, :func:`_decide_kernel`, the fuzzy engine's
 :func:`~fuzzynav.fuzzy.fast.infer_rows` for each controller, :func:`_finish_kernel`
 -- some 20 microseconds per tick instead of some 300. The two give bit-identical
 decisions: the kernels repeat numpy's operations in the same order, with numpy's
-semantics (see :mod:`fuzzynav.fuzzy.fast`). Two things stay in numpy between the
-kernels: ``arctan2``, since numpy's differs from the one compiled code calls by an ULP
-on a few percent of inputs on AVX-512 machines; and the calls of ``infer_rows``,
-since numba's disk cache of a kernel is invalidated only by changes to its own file
-(a kernel here calling one of ``fast.py`` could go stale).
+semantics (see :mod:`fuzzynav.fuzzy.fast`), and both engines take their ``sin``,
+``cos``, ``hypot`` and ``arctan2`` from :mod:`fuzzynav.fpmath`, whose bits do not depend
+on the CPU (numpy's ``arctan2`` does: it uses SVML on AVX-512 machines). The calls of
+``infer_rows`` stay in Python between the kernels, since numba's disk cache of a kernel
+is invalidated only by changes to its own file (a kernel here calling one of
+``fast.py`` could go stale).
 """
 
 from __future__ import annotations
@@ -25,6 +26,7 @@ import numpy as np
 from numba import njit
 from numpy.typing import NDArray
 
+from fuzzynav import fpmath as fm
 from fuzzynav.config import Config
 from fuzzynav.controllers.base import Decision, Observation, register_controller
 from fuzzynav.fuzzy import FuzzySystem, compile_system, evaluate
@@ -119,7 +121,7 @@ def sensed_points(odom: FloatArray, radius: FloatArray, readings: FloatArray) ->
     ang = odom[:, 2:3] + SENSOR_BEARINGS_RAD[None, :]
     reach = radius[:, None] + readings
     return np.stack(
-        [odom[:, 0:1] + reach * np.cos(ang), odom[:, 1:2] + reach * np.sin(ang)], axis=-1
+        [odom[:, 0:1] + reach * fm.np_cos(ang), odom[:, 1:2] + reach * fm.np_sin(ang)], axis=-1
     )
 
 
@@ -147,8 +149,8 @@ def risk_direction(
     (N,) phi [deg, robot frame, + left, wrapped to [-180, 180)]
     """
     v_o = (p_now - p_prev) / dt
-    speed = np.hypot(v_o[:, 0], v_o[:, 1])
-    away = np.degrees(np.arctan2(-v_o[:, 1], -v_o[:, 0]) - heading)
+    speed = fm.np_hypot(v_o[:, 0], v_o[:, 1])
+    away = np.degrees(fm.np_arctan2(-v_o[:, 1], -v_o[:, 0]) - heading)
     moving = np.isfinite(speed) & (speed >= static_speed)
     return np.where(moving, wrap_deg(away), Phi)
 
@@ -213,8 +215,8 @@ def target_inputs(
     """
     dx = target[:, 0] - odom[:, 0]
     dy = target[:, 1] - odom[:, 1]
-    D = np.hypot(dx, dy) / radius
-    Psi = wrap_deg(np.degrees(odom[:, 2] - np.arctan2(dy, dx)))
+    D = fm.np_hypot(dx, dy) / radius
+    Psi = wrap_deg(np.degrees(odom[:, 2] - fm.np_arctan2(dy, dx)))
     return D, Psi
 
 
@@ -342,7 +344,7 @@ class PaperNavigator:
             w.num,
             w.den,
         )
-        np.arctan2(w.num, w.den, out=w.angle)  # numpy's, as the reference (risk, target)
+        fm.np_arctan2(w.num, w.den, out=w.angle)  # the portable arctan2 (risk, target)
         branch = np.empty(n, dtype=np.int8)
         special = np.empty(n, dtype=np.int8)
         Phi, phi, Psi = np.empty(n), np.empty(n), np.empty(n)
@@ -556,17 +558,18 @@ def _sense_kernel(
         for i in range(m):
             ang = theta + bearings_rad[i]
             reach = radius[r] + s[r, i]
-            points[r, i, 0] = odom[r, 0] + reach * np.cos(ang)
-            points[r, i, 1] = odom[r, 1] + reach * np.sin(ang)
+            sin_a, cos_a = fm.sincos(ang)
+            points[r, i, 0] = odom[r, 0] + reach * cos_a
+            points[r, i, 1] = odom[r, 1] + reach * sin_a
         vx = (points[r, best_i, 0] - p_prev[r, best_i, 0]) / lag_dt
         vy = (points[r, best_i, 1] - p_prev[r, best_i, 1]) / lag_dt
-        speed[r] = np.hypot(vx, vy)
+        speed[r] = fm.hypot(vx, vy)
         num[r] = -vy
         den[r] = -vx
 
         dx = target[r, 0] - odom[r, 0]
         dy = target[r, 1] - odom[r, 1]
-        D[r] = np.hypot(dx, dy) / radius[r]
+        D[r] = fm.hypot(dx, dy) / radius[r]
         num[n + r] = dy
         den[n + r] = dx
 
