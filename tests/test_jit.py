@@ -168,26 +168,29 @@ def fuzzynav_cli(cache: Path, *args: str) -> subprocess.CompletedProcess[str]:
 @pytest.mark.slow
 def test_cli_says_it_compiles_only_when_it_does(tmp_path):
     """Two cold compiles (the `goal` controller's three kernels, then all of `fuzzy`)."""
-    out = str(tmp_path / "run")
     # --quiet: silent, and compiles all the same
     quiet = fuzzynav_cli(
         tmp_path / "a",
         "run",
         "paper-dynamic",
         "-o",
-        out,
+        str(tmp_path / "q"),
         "--controller",
         "goal",
         "--no-figures",
         "--quiet",
     )
     assert quiet.returncode in (0, 1) and quiet.stderr == "" and quiet.stdout == ""
-    cold = fuzzynav_cli(tmp_path / "b", "run", "paper-dynamic", "-o", out, "--no-figures")
+    check = "from fuzzynav import jit; print(jit.missing(jit.kernels_for('goal')))"
+    assert python(check, tmp_path / "a").stdout.strip() == "[]"
+    cold = fuzzynav_cli(tmp_path / "b", "run", "paper-dynamic", "-o", str(tmp_path / "c"))
     assert cold.returncode == 0, cold.stderr
     assert cold.stderr.count(MESSAGE) == 1
-    warm = fuzzynav_cli(tmp_path / "b", "run", "paper-dynamic", "-o", out, "--no-figures")
+    warm = fuzzynav_cli(tmp_path / "b", "run", "paper-dynamic", "-o", str(tmp_path / "w"))
     assert warm.returncode == 0 and MESSAGE not in warm.stderr + warm.stdout
-    assert warm.stdout == cold.stdout  # the same outcome table
+    table = [line for line in cold.stdout.splitlines() if str(tmp_path) not in line]
+    assert len(table) > 5
+    assert table == [line for line in warm.stdout.splitlines() if str(tmp_path) not in line]
     # the compile step: only the one kernel the default run did not need
     step = fuzzynav_cli(tmp_path / "b", "compile")
     assert step.returncode == 0, step.stderr
