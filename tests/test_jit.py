@@ -217,4 +217,6 @@ def test_bad_controller_file_is_one_line_before_any_compiling(tmp_path):
     lines = res.stderr.strip().splitlines()
     assert len(lines) == 1 and "no/such/oa.yaml" in lines[0], res.stderr
     assert "navigator.oa_flc" in lines[0] and MESSAGE not in res.stderr
-    assert not (tmp_path / "cache").exists() or not any((tmp_path / "cache").rglob("*.nbi"))
+    heavy = ["infer_rows", "check_bodies", "noiseless_readings", "_decide_kernel"]
+    check = f"from fuzzynav import jit; print(jit.missing({heavy!r}) == {heavy!r})"
+    assert python(check, tmp_path / "cache").stdout.strip() == "True"

@@ -2,8 +2,9 @@
 
 numba compiles a kernel the first time it is called with new argument types and keeps
 the machine code in its disk cache (``cache=True``). The first run after an install
-therefore compiles the seven kernels of a simulation (sensing, collision check,
-kinematics, and for the paper's navigator its three kernels and the fuzzy inference):
+therefore compiles the kernels of a simulation (sensing, collision check, kinematics,
+three scalar functions of :mod:`fuzzynav.fpmath`, and for the paper's navigator its
+three kernels and the fuzzy inference):
 about 32 s of CPU on the reference VM (2 AMD EPYC CPUs, numba 0.68), 15 s of it for the
 fuzzy inference; a run with the cache filled loads them in well under a second. This
 module knows which kernels a run calls and with which argument types
@@ -142,6 +143,13 @@ KERNELS: dict[str, Kernel] = {
         ),
         Kernel("fuzzynav.controllers.paper", "_finish_kernel", "F2, F2, B1, F1, B1", 0.5),
         Kernel("fuzzynav.fuzzy.fast", "infer_rows", "F2, RF1, RI1, B1, F2", 15.1),
+        # portable math called from Python: the robots' initial headings
+        # (RobotSpec.initial_heading_rad), the beams' half-angle (geometry)
+        Kernel("fuzzynav.fpmath", "atan2", "f8, f8", 0.3),
+        Kernel("fuzzynav.fpmath", "cos", "f8", 0.3),
+        Kernel("fuzzynav.fpmath", "sin", "f8", 0.3),
+        # and the Gaussian noise of sensors and encoders
+        Kernel("fuzzynav.fpmath", "_box_muller", "F1, F1", 0.5),
     )
 }
 
@@ -154,10 +162,11 @@ def kernels_for(controller: str = "fuzzy", noisy_sensors: bool = False) -> list[
     controller : the controller's registered name; only ``"fuzzy"`` (the paper's
         navigator) has kernels of its own
     noisy_sensors : sensor noise or dropout configured (``Config.sensors``): readings then
-        come from ``nearest_along_beams`` instead of ``noiseless_readings``
+        come from ``nearest_along_beams`` instead of ``noiseless_readings``, with the
+        noise of ``fpmath._box_muller``
     """
-    names = ["check_bodies", "advance"]
-    names.append("nearest_along_beams" if noisy_sensors else "noiseless_readings")
+    names = ["atan2", "cos", "sin", "check_bodies", "advance"]
+    names += ["nearest_along_beams", "_box_muller"] if noisy_sensors else ["noiseless_readings"]
     if controller == "fuzzy":
         names += ["infer_rows", "_sense_kernel", "_decide_kernel", "_finish_kernel"]
     return names
