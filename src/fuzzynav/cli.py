@@ -172,8 +172,9 @@ def _write_figures(traj: Any, save: Saver, quiet: bool = False) -> tuple[list[Pa
 
 
 def cmd_run(args: argparse.Namespace) -> int:
-    from fuzzynav.controllers import controller_names
+    from fuzzynav.controllers import controller_names, make_controller
     from fuzzynav.io import load_config, load_scenario
+    from fuzzynav.jit import prepare as prepare_kernels
     from fuzzynav.runlog import run_folder, write_run
     from fuzzynav.simulate import run
 
@@ -187,6 +188,8 @@ def cmd_run(args: argparse.Namespace) -> int:
     # The run folder is checked, and its staging folder made, before the simulation; it
     # replaces `out` as a whole once every file is written (see fuzzynav.runlog).
     with run_folder(out, overwrite=args.overwrite, field="--out", option="--overwrite") as folder:
+        make_controller(args.controller, config)  # bad input fails here, before compiling
+        prepare_kernels(config, args.controller, quiet=args.quiet)  # says so if it compiles
         bar = ProgressBar(
             scenario.name,
             enabled=not args.quiet,
@@ -529,6 +532,12 @@ def _output_dir(path: Path) -> Path:
     return path
 
 
+def cmd_compile(args: argparse.Namespace) -> int:
+    from fuzzynav.jit import main as compile_main
+
+    return compile_main(["--quiet"] if args.quiet else [])
+
+
 def build_parser() -> argparse.ArgumentParser:
     p = _Parser(
         prog="fuzzynav",
@@ -656,6 +665,10 @@ def build_parser() -> argparse.ArgumentParser:
     b.add_argument("--retry-errors", action="store_true", help="rerun stored error/timeout runs")
     b.add_argument("--quiet", "-q", action="store_true", help="no progress bar; summary only")
     b.set_defaults(func=cmd_bench)
+
+    cp = sub.add_parser("compile", help="compile the numba kernels now (else the first run does)")
+    cp.add_argument("--quiet", "-q", action="store_true")
+    cp.set_defaults(func=cmd_compile)
 
     rep = sub.add_parser("report", help="tables and plots of a benchmark's results database")
     rep.add_argument("db", help="results database written by `fuzzynav bench`")
