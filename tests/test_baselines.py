@@ -11,7 +11,7 @@ import math
 
 import numpy as np
 import pytest
-from hypothesis import given
+from hypothesis import example, given
 from hypothesis import strategies as st
 
 from fuzzynav.cli import main
@@ -377,6 +377,9 @@ def _first_contact_by_sampling(pose, v, w, point, reach, t_end, steps=20000):
     reach=st.floats(0.5, 8.0),
     theta=st.floats(-3.1, 3.1),
 )
+@example(  # a point just beyond reach ahead of a wide arc (of the DWA example below)
+    v=0.199969482421875, w=-7.62939453125e-06, px=6.0, py=2.0, reach=5.0 * (1 - 1e-9), theta=0.0
+)
 def test_arc_contact_time_agrees_with_brute_force_sampling_of_the_arc(v, w, px, py, reach, theta):
     pose = np.array([[1.0, 2.0, theta]])
     point = np.array([px, py])
@@ -392,10 +395,32 @@ def test_arc_contact_time_agrees_with_brute_force_sampling_of_the_arc(v, w, px, 
         assert tc == 0.0
         return
     before = t < min(tc, t_end)
-    assert dist[before].min() >= reach - tol  # no contact before the reported time
+    assert dist[before].min(initial=np.inf) >= reach - tol  # no contact before the reported time
     if tc <= t_end:  # and at that time the body is exactly at the contact distance
         at = arc_step(pose, np.array([v]), np.array([w]), tc)[0, :2]
         assert np.hypot(*(at - point)) == pytest.approx(reach, abs=1e-6 * (1 + abs(v) * tc))
+
+
+@pytest.mark.parametrize("omega", [-7.62939453125e-06, 7.62939453125e-06, -1e-4, 1e-3, -1e-2])
+@pytest.mark.parametrize("bearing", [0.0, 0.4, -1.2])
+def test_arc_contact_time_of_a_point_just_beyond_reach_on_a_wide_arc_is_now(omega, bearing):
+    # a point at exactly the contact distance, reach shrunk by _NO_NEARER as for a point
+    # already at the margin, the robot driving toward it along a wide arc: the sweep to
+    # contact is ~1e-12 rad, which rounding once made -1e-13 and np.mod a full turn
+    pose = np.array([[0.0, 0.0, 0.0]])
+    point = 5.0 * np.array([math.cos(bearing), math.sin(bearing)])
+    reach = 5.0 * dwa_mod._NO_NEARER
+    v = 0.199969482421875  # the wheels (0.2, 0.2 - 2**-14) of the failing DWA example
+    tc = float(
+        dwa_mod.arc_contact_time(
+            pose[:, :2], pose[:, 2], np.array([v]), np.array([omega]), point[None], reach
+        )[0]
+    )
+    t, dist = _first_contact_by_sampling(pose, v, omega, point, reach, 2.0)
+    inside = np.flatnonzero(dist < reach)
+    assert inside.size  # the arc does come nearer, so contact is within the horizon ...
+    assert 0.0 <= tc <= t[inside[0]]  # ... and no later than brute force sees it
+    assert dist[t < tc].min(initial=np.inf) >= reach - 1e-9  # and none before tc
 
 
 @given(
@@ -403,6 +428,12 @@ def test_arc_contact_time_agrees_with_brute_force_sampling_of_the_arc(v, w, px, 
     heading=st.floats(-3.1, 3.1),
     wheels=st.tuples(speeds, speeds),
     target=st.tuples(st.floats(-50, 50), st.floats(-50, 50)),
+)
+@example(  # points at exactly r + gap = 5 and a wide arc (found by hypothesis)
+    gaps=[1.0, 1.0, 1.0, 1.0, 2.0, 2.0, 1.0, 2.0, 2.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0],
+    heading=0.0,
+    wheels=(0.0, -6.103515625e-05),
+    target=(0.0, 0.0),
 )
 def test_dwa_chosen_arc_never_predicts_a_collision_with_the_sensed_points(
     gaps, heading, wheels, target

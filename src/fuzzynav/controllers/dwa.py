@@ -169,7 +169,8 @@ def arc_contact_time(
 
     Returns
     -------
-    (...) time to contact [s]: 0 if already within ``reach``, inf if never.
+    (...) time to contact [s]: 0 if already within ``reach`` (or on it, to rounding,
+    and moving in), inf if never.
     """
     # the np.where calls below pick the valid branch; the others may overflow or be NaN
     with np.errstate(invalid="ignore", divide="ignore", over="ignore"):
@@ -211,8 +212,13 @@ def _contact_time(
     kappa = (R2 + e2 - reach2) / (2.0 * Re)
     half = fm.np_arccos(np.clip(kappa, -1.0, 1.0))
     delta = fm.np_arctan2(ry, rx) - fm.np_arctan2(ey, ex)
-    sweep = np.where(omega > 0, -half - delta, delta - half)
-    t_arc = np.mod(sweep, 2.0 * np.pi) / abs_w
+    sweep = np.mod(np.where(omega > 0, -half - delta, delta - half), 2.0 * np.pi)
+    # the body lies outside reach (dist2 > reach2 is handled last), so the exact sweep is
+    # in [0, 2 pi - 2 half]; a value beyond 2 pi - half is a sweep of -0 that rounding
+    # (of half, tiny against delta on a wide arc) made slightly negative and np.mod
+    # wrapped to a full turn: the body touches the boundary now and is moving in
+    sweep = np.where(sweep > 2.0 * np.pi - half, 0.0, sweep)
+    t_arc = sweep / abs_w
     t_arc = np.where((Re == 0) | ~(kappa <= 1.0), np.inf, np.where(kappa <= -1.0, 0.0, t_arc))
     return np.where(dist2 <= reach2, 0.0, np.where(straight, t_line, t_arc))
 
