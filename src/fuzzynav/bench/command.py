@@ -134,6 +134,16 @@ def bench(args: argparse.Namespace) -> int:
         if args.retry_errors:
             failed = [k for k, s in store.status_by_key(keys).items() if s != "ok"]
             store.delete(failed)
+        if scheduler is None and tasks:
+            # compile once here what the pool's workers would each compile (cold cache)
+            from fuzzynav.jit import compile_missing, kernels_for
+
+            cfg = tasks[0].config
+            noisy = cfg.sensors.noise > 0 or cfg.sensors.dropout > 0
+            compile_missing(
+                sorted({k for t in tasks for k in kernels_for(t.planner, noisy)}),
+                quiet=args.quiet,
+            )
         bar = ProgressBar(f"bench {name}", enabled=not args.quiet, columns=_bench_columns)
         t0 = time.perf_counter()
         interrupted = False
