@@ -61,10 +61,14 @@ def study_configs() -> dict[str, dict[str, Any]]:
             configs[f"literal + {name}"] = _merge(
                 literal, {"navigator": {"remedies": {name: on[name]}}}
             )
-        else:
+        elif name in TRIAL:
             configs[f"default + {name} {TRIAL[name]}"] = _merge(
                 default, {"navigator": {"remedies": {name: TRIAL[name]}}}
             )
+    # the stop's escape (stop_patience ... stop_speed are its parameters, not remedies)
+    configs["default, stop not released"] = _merge(
+        default, {"navigator": {"remedies": {"stop_patience": 0.0}}}
+    )
     configs["default, D_safe 10"] = _merge(default, {"navigator": {"D_safe": 10.0}})
     configs["default, a_max inf"] = _merge(default, {"robot": {"accel_max": float("inf")}})
     return configs

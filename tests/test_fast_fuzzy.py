@@ -25,6 +25,7 @@ from fuzzynav.controllers.paper import PaperNavigator
 from fuzzynav.fuzzy import FuzzySystem, Term, Variable, compile_system, evaluate, fast, load_system
 from fuzzynav.geometry import wrap_deg
 from fuzzynav.io import load_config, load_scenario
+from fuzzynav.scenario import Scenario
 from fuzzynav.sensors import N_SENSORS
 from fuzzynav.simulate import run
 
@@ -319,6 +320,8 @@ def test_packed_tables_are_read_only_and_cached() -> None:
 # -- the navigator ---------------------------------------------------------------------------
 
 FIELDS = ("command", "branch", "R", "Phi", "phi", "Psi", "D", "special")
+#: The navigator's state of the stop's escape, compared after every tick as well.
+STOP_STATE = ("_stop_state", "_stop_ticks", "_stop_side", "_stop_from")
 
 
 class Twin:
@@ -337,6 +340,7 @@ class Twin:
         self.diffs: list[tuple[int, str]] = []
         self.seen = np.zeros(5, dtype=bool)  # branches seen (trajectory.BRANCHES)
         self.special = np.zeros(5, dtype=bool)
+        self.stop_states = np.zeros(3, dtype=bool)  # escape states seen (paper.STOP_*)
 
     def reset(self, n_robots: int) -> None:
         self.ref.reset(n_robots)
@@ -348,6 +352,10 @@ class Twin:
         for field in FIELDS:
             if bits(getattr(a, field)) != bits(getattr(b, field)):
                 self.diffs.append((self.ticks, field))
+        for field in STOP_STATE:
+            if bits(getattr(self.ref, field)) != bits(getattr(self.fast, field)):
+                self.diffs.append((self.ticks, field))
+        self.stop_states[self.ref._stop_state] = True
         self.seen[a.branch] = True
         self.special[a.special] = True
         self.ticks += 1
@@ -369,6 +377,14 @@ RUNS = [
     ("paper-static", "paper-literal", 0, {}),
     ("paper-dynamic", "default", 0, {"oa_hold": 0.5, "closing_window": 0.3}),
     ("paper-static", "default", 1, {"full_sectors": True, "stop_distance": 2.0}),
+    # the stop's escape, with short and odd settings so that it fires in these runs
+    ("paper-static", "default", 0, {"stop_distance": 3.0, "stop_patience": 0.2}),
+    (
+        "paper-dynamic",
+        "default",
+        0,
+        {"stop_distance": 4.0, "stop_patience": 0.1, "stop_go": 0.0, "stop_turn_max": 0.5},
+    ),
 ]
 
 
@@ -382,6 +398,9 @@ def test_navigator_engines_agree_over_the_paper_runs(scenario, config, seed, cha
     # both controllers were in charge, and the special situations came up
     assert twin.seen[[paper.TO, paper.OA, paper.OA_SPECIAL]].all()
     assert twin.special[[paper.NONE, paper.AHEAD, paper.RIGHT, paper.LEFT]].all()
+    if "stop_patience" in changes:  # the escape fired: turned, and drove the GO leg if any
+        assert twin.stop_states[paper.STOP_TURN]
+        assert twin.stop_states[paper.STOP_GO] == (cfg.navigator.remedies.stop_go > 0)
 
 
 @st.composite
@@ -448,3 +467,115 @@ def test_navigator_bad_observations() -> None:
         nav["numba"].step(obs)
     with pytest.raises(ValueError, match="engine"):
         PaperNavigator(cfg, OA, TO, engine="cuda")  # type: ignore[arg-type]
+
+
+# -- the stop's escape ------------------------------------------------------------------------
+
+
+def post_ahead(bearing: float, gap: float = 0.45, radius: float = 1.0) -> Scenario:
+    """One robot at the origin facing its target 30 units east, and one post of
+    ``radius`` [units] whose surface is ``gap`` [units] from the robot's, at
+    ``bearing`` [deg, + left]: the old ``stop_distance`` remedy holds it there for good
+    (static body, so R = inf and TO-FLC drives ahead; the stop cuts that to 0)."""
+    a = np.radians(bearing)
+    d = 4.0 + gap + radius
+    centre = (float(d * np.cos(a)), float(d * np.sin(a)))
+    return Scenario(
+        name="post-ahead",
+        robots=[{"name": "R1", "start": (0, 0), "target": (30, 0)}],
+        static_obstacles=[{"name": "P", "center": centre, "radius": radius}],
+        time_limit=60,
+    )
+
+
+@pytest.mark.parametrize("bearing", [0.0, 20.0, -30.0, 45.0])
+def test_a_robot_held_by_the_stop_turns_away_and_arrives(bearing: float) -> None:
+    """Fails before the escape: the robot then never moves (see the next test)."""
+    cfg = load_config("default")
+    twin = Twin(cfg)
+    traj = run(post_ahead(bearing), cfg, controller=twin)
+    assert twin.diffs == []  # both engines, every tick, the escape's state included
+    assert twin.stop_states.all()  # FREE -> TURN -> GO -> FREE
+    m = traj.metrics()["robots"][0]
+    assert m["outcome"] == "arrived" and m["time_to_goal"] < 30
+    assert traj.clearance.min() > 0.4  # it turned away instead of driving into the post
+
+
+@pytest.mark.parametrize("bearing", [0.0, 45.0])
+def test_without_the_escape_the_stop_holds_the_robot_for_good(bearing: float) -> None:
+    """stop_patience = 0 is the remedy as it was: the deadlock the escape removes."""
+    cfg = remedies(load_config("default"), stop_patience=0.0)
+    twin = Twin(cfg)
+    traj = run(post_ahead(bearing), cfg, controller=twin)
+    assert twin.diffs == []
+    assert not twin.stop_states[[paper.STOP_TURN, paper.STOP_GO]].any()
+    assert traj.metrics()["robots"][0]["outcome"] == "timed_out"
+    assert np.ptp(traj.pose[:, 0, :2], axis=0).max() < 1e-6  # never moved
+    assert (traj.branch[:, 0] == paper.TO).all() and (traj.command[:, 0].sum(axis=1) == 0).all()
+
+
+def _observe(readings: np.ndarray, x: float = 0.0) -> Observation:
+    """One robot at (x, 0) heading east, its target 40 units ahead (TO-FLC: straight on)."""
+    return Observation(
+        readings=readings[None, :],
+        odom=np.array([[x, 0.0, 0.0]]),
+        target=np.array([[40.0, 0.0]]),
+        radius=np.array([4.0]),
+        active=np.array([True]),
+    )
+
+
+@pytest.mark.parametrize("engine", ["numpy", "numba"])
+@pytest.mark.parametrize(("sensor", "side"), [(3, -1.0), (4, 1.0), (0, -1.0)])
+def test_the_escape_state_machine_step_by_step(engine: str, sensor: int, side: float) -> None:
+    """FREE (cut) for stop_patience, TURN away from the body, GO for stop_go units by
+    odometry, FREE; a body ahead during GO starts a new TURN."""
+    cfg = load_config("default")
+    rem = cfg.navigator.remedies
+    nav = PaperNavigator(cfg, OA, TO, engine=engine)  # type: ignore[arg-type]
+    nav.reset(1)
+    clear = np.full(N_SENSORS, 30.0)
+    blocked = clear.copy()
+    blocked[sensor] = 0.3  # s3 at +45 deg (left), s4 at -45 deg (right), s0 ahead
+    u = rem.stop_speed
+    held = round(rem.stop_patience / cfg.dt)
+    for _ in range(held - 1):  # the stop holds: no forward motion, no turn (Psi = 0)
+        c = nav.step(_observe(blocked)).command[0]
+        assert c.sum() == 0 and nav._stop_state[0] == paper.STOP_FREE
+    c = nav.step(_observe(blocked)).command[0]  # held for stop_patience: TURN
+    assert nav._stop_state[0] == paper.STOP_TURN
+    assert c.tolist() == [-side * u, side * u]  # side +1 = counter-clockwise (left)
+    c = nav.step(_observe(blocked)).command[0]  # still blocked: still turning
+    assert c.tolist() == [-side * u, side * u]
+    c = nav.step(_observe(clear)).command[0]  # front clear: GO straight on
+    assert nav._stop_state[0] == paper.STOP_GO and c.tolist() == [u, u]
+    c = nav.step(_observe(clear, x=rem.stop_go * 0.99)).command[0]
+    assert nav._stop_state[0] == paper.STOP_GO and c.tolist() == [u, u]
+    c = nav.step(_observe(blocked, x=rem.stop_go * 0.99)).command[0]  # a body: TURN again
+    assert nav._stop_state[0] == paper.STOP_TURN and c.tolist() == [-side * u, side * u]
+    c = nav.step(_observe(clear, x=1.0)).command[0]  # GO from x = 1 ...
+    assert nav._stop_state[0] == paper.STOP_GO
+    c = nav.step(_observe(clear, x=1.0 + rem.stop_go)).command[0]  # ... for stop_go: FREE
+    assert nav._stop_state[0] == paper.STOP_FREE
+    free = PaperNavigator(cfg, OA, TO, engine=engine)  # type: ignore[arg-type]
+    free.reset(1)
+    assert c.tolist() == free.step(_observe(clear, x=1.0 + rem.stop_go)).command[0].tolist()
+    assert c.sum() > 0  # the controllers drive again
+
+
+@settings(max_examples=100)
+@given(observation_sequences(), st.sampled_from(list(range(len(RUNS)))))
+def test_the_stop_never_drives_forward_into_a_body_ahead(case, which) -> None:
+    """Whatever the escape's state, a body within stop_distance in the front half means
+    no forward motion in the command (to rounding: the cut subtracts the mean)."""
+    n, seq = case
+    _, config, _, changes = RUNS[which]
+    cfg = remedies(load_config(config), **changes) if changes else load_config(config)
+    stop = cfg.navigator.remedies.stop_distance
+    nav = PaperNavigator(cfg, OA, TO, engine="numba")
+    nav.reset(n)
+    front = np.abs(paper.SENSOR_BEARINGS_DEG) <= paper._FRONT
+    for obs in seq:
+        command = nav.step(obs).command
+        near = obs.readings[:, front].min(axis=1) < stop
+        assert (command[near].mean(axis=1) <= 1e-15).all()  # the cut's rounding error

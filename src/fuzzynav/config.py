@@ -76,7 +76,9 @@ class Remedies(_Frozen):
 
     The defaults turn on ``output_gain`` (1.2), ``closing_speed_cap`` (8 units/s =
     2 v_max, the fastest two bodies of the paper's scenarios can close) and
-    ``stop_distance`` (0.5 units); ``oa_hold`` and ``closing_window`` are off.
+    ``stop_distance`` (0.5 units) with its escape (``stop_patience`` ... ``stop_speed``:
+    a robot held by the stop for 1 s turns away and drives on); ``oa_hold`` and
+    ``closing_window`` are off.
 
     Each remedy is documented in ``docs/deviations.md`` with measurements of the
     three paper scenarios with and without it.
@@ -120,7 +122,47 @@ class Remedies(_Frozen):
         ge=0,
         description="last resort: if a body is closer than this in the front half "
         "(|bearing| <= 67.5 deg) and the command would drive forward, stop the "
-        "forward motion [units]; 0 = off",
+        "forward motion [units]; 0 = off (and with it the escape below)",
+    )
+    # The escape from a stop that lasts (stop_distance > 0). Per robot, a state machine:
+    # FREE (the controllers drive; the stop above cuts forward motion) -> after
+    # stop_patience of uninterrupted cuts -> TURN (rotate in place, away from the
+    # nearer side, until the front half is clear) -> GO (straight ahead for stop_go
+    # units) -> FREE. A body within stop_distance ahead during GO starts a new TURN.
+    stop_patience: float = Field(
+        1.0,
+        ge=0,
+        description="escape: after the stop has cut the forward motion on every tick for "
+        "this long (rounded to whole ticks, at least one), the robot turns away (state "
+        "TURN) [s]; 0 = never: the stop holds the robot for as long as the body stays "
+        "ahead (the remedy before the escape)",
+    )
+    stop_clear: float = Field(
+        1.0,
+        ge=0,
+        description="escape: TURN ends when every front-half sensor (|bearing| <= 67.5 "
+        "deg) reads at least stop_distance + stop_clear [units]",
+    )
+    stop_turn_max: float = Field(
+        3.0,
+        gt=0,
+        description="escape: TURN ends after this long (whole ticks, at least one) even if "
+        "the front half is not clear [s]; if a body is still within stop_distance "
+        "ahead, the GO leg is cut at once and a new TURN begins",
+    )
+    stop_go: float = Field(
+        4.0,
+        ge=0,
+        description="escape: after TURN, drive straight ahead for this distance by "
+        "odometry before the controllers take over again (state GO) [units]; 0 = "
+        "back to FREE at once",
+    )
+    stop_speed: float = Field(
+        0.5,
+        gt=0,
+        le=1,
+        description="escape: wheel speed of the TURN (+-) and the GO leg (both wheels) "
+        "[fraction of v_max]",
     )
 
 

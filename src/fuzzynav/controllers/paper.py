@@ -49,6 +49,11 @@ _ASTERN = 157.5 - _SECTOR
 _FULL_AHEAD, _FULL_ASTERN = 45.0, 135.0
 #: Remedy ``stop_distance`` watches the sensors with |bearing| <= this [deg].
 _FRONT = 67.5
+#: States of the stop's escape (config.Remedies): the controllers drive (the stop may cut
+#: their forward motion); turning in place away from the body; the straight leg after it.
+STOP_FREE, STOP_TURN, STOP_GO = range(3)
+#: The escape turns towards the freer of these two sides (left, right) of the front half.
+_LEFT_FRONT, _RIGHT_FRONT = (1, 3, 5), (2, 4, 6)
 
 
 def danger_coefficients(
@@ -276,6 +281,12 @@ class PaperNavigator:
                 rem.output_gain,
                 rem.stop_distance,
                 float(rem.full_sectors),
+                # the stop's escape, read by _finish_kernel
+                float(max(1, _ticks(rem.stop_patience, config.dt)) if rem.stop_patience else 0),
+                rem.stop_clear,
+                float(max(1, _ticks(rem.stop_turn_max, config.dt))),
+                rem.stop_go,
+                rem.stop_speed,
             ]
         )
         self._codes = np.array([TO, OA, OA_SPECIAL], dtype=np.int64)
@@ -293,6 +304,12 @@ class PaperNavigator:
         self._hold_left = np.zeros(n_robots)
         self._hold_R = np.full(n_robots, np.inf)
         self._hold_Phi = np.zeros(n_robots)
+        # the stop's escape: state (STOP_*), ticks in it (FREE: ticks cut in a row), the
+        # side of the turn (+1 left), odometry position where the GO leg began [units]
+        self._stop_state = np.full(n_robots, STOP_FREE, dtype=np.int64)
+        self._stop_ticks = np.zeros(n_robots, dtype=np.int64)
+        self._stop_side = np.zeros(n_robots)
+        self._stop_from = np.zeros((n_robots, 2))
         self._n = n_robots
         self._work = _Work(n_robots)
 
@@ -380,7 +397,18 @@ class PaperNavigator:
             evaluate(self.oa_flc, w.oa_in, engine="numpy")
             evaluate(self.to_flc, w.to_in, engine="numpy")
             raise AssertionError("unreachable: the numpy engine accepted the inputs")
-        _finish_kernel(command, s, active, self._params, self._front)
+        _finish_kernel(
+            command,
+            s,
+            odom,
+            active,
+            self._params,
+            self._front,
+            self._stop_state,
+            self._stop_ticks,
+            self._stop_side,
+            self._stop_from,
+        )
         self._past_readings[slot] = s
         self._past_points[slot] = w.points
         self._tick += 1
@@ -447,12 +475,9 @@ class PaperNavigator:
             command = np.clip(rem.output_gain * command, -1.0, 1.0)
 
         if rem.stop_distance > 0:
-            # remedy: never drive forward into a body closer than stop_distance ahead
-            front = np.abs(SENSOR_BEARINGS_DEG) <= _FRONT
-            near = s[:, front].min(axis=1) < rem.stop_distance
-            forward = command.mean(axis=1)
-            cut = near & (forward > 0)
-            command = np.where(cut[:, None], command - forward[:, None], command)
+            # remedy: never drive forward into a body closer than stop_distance ahead,
+            # and escape a stop that lasts (config.Remedies: FREE -> TURN -> GO -> FREE)
+            command = self._stop_numpy(command, s, obs.odom, obs.active)
 
         branch = np.where(oa_mask, np.where(special, OA_SPECIAL, OA), TO).astype(np.int8)
         self._past_readings[slot] = s
@@ -468,6 +493,63 @@ class PaperNavigator:
             D=D,
             special=situation,
         )
+
+    def _stop_numpy(
+        self, command: FloatArray, s: FloatArray, odom: FloatArray, active: NDArray[np.bool_]
+    ) -> FloatArray:
+        """Remedy ``stop_distance`` and its escape on the commands (N, 2) [fractions of
+        v_max] (numpy reference of :func:`_finish_kernel`); updates the escape's state."""
+        rem = self.config.navigator.remedies
+        patience, clear, turn_max, go, speed = self._params[9:14]
+        state, ticks = self._stop_state, self._stop_ticks
+        fmin = s[:, self._front].min(axis=1)
+        near = fmin < rem.stop_distance
+        forward = command.mean(axis=1)
+        # FREE: count the ticks cut in a row; a stop that lasts starts a TURN
+        free = (state == STOP_FREE) & active
+        ticks[:] = np.where(free, np.where(near & (forward > 0), ticks + 1, 0), ticks)
+        turn = free & (patience > 0) & (ticks >= patience)
+        # GO: a body ahead starts a new TURN; the end of the leg frees the robot
+        leg = (state == STOP_GO) & active
+        dx = odom[:, 0] - self._stop_from[:, 0]
+        dy = odom[:, 1] - self._stop_from[:, 1]
+        done = leg & ~near & (dx * dx + dy * dy >= go * go)
+        state[done] = STOP_FREE
+        ticks[done] = 0
+        turn |= leg & near
+        # entering TURN: towards the side whose nearest front reading is farther, on a
+        # tie the side with the larger sum of readings, then the right
+        left = s[:, _LEFT_FRONT].min(axis=1)
+        right = s[:, _RIGHT_FRONT].min(axis=1)
+        sum_l = (s[:, 1] + s[:, 3]) + s[:, 5]
+        sum_r = (s[:, 2] + s[:, 4]) + s[:, 6]
+        side = np.where(left > right, 1.0, np.where(left < right, -1.0, 0.0))
+        side = np.where(side == 0.0, np.where(sum_l > sum_r, 1.0, -1.0), side)
+        self._stop_side[:] = np.where(turn, side, self._stop_side)
+        state[turn] = STOP_TURN
+        ticks[turn] = 0
+        # TURN: until the front half is clear, or for at most stop_turn_max
+        turning = (state == STOP_TURN) & active
+        over = turning & ((fmin >= rem.stop_distance + clear) | (ticks >= turn_max))
+        self._stop_from[over] = odom[over, :2]
+        state[over] = STOP_GO if go > 0 else STOP_FREE
+        ticks[over] = 0
+        ticks[turning & (state == STOP_TURN)] += 1
+        # the commands of the states, then the stop on every one of them
+        u = self._stop_side * speed
+        command = np.where((state == STOP_TURN)[:, None], np.stack([-u, u], axis=1), command)
+        command = np.where((state == STOP_GO)[:, None], speed, command)
+        forward = command.mean(axis=1)
+        cut = near & (forward > 0)
+        command = np.where(cut[:, None], command - forward[:, None], command)
+        state[~active] = STOP_FREE
+        ticks[~active] = 0
+        return command
+
+
+def _ticks(seconds: float, dt: float) -> int:
+    """A duration [s] as a whole number of ticks of ``dt`` [s] (nearest)."""
+    return round(seconds / dt)
 
 
 # -- the compiled step -----------------------------------------------------------------------
@@ -715,26 +797,53 @@ def _decide_kernel(
 
 
 @njit(**JIT)
+def _min3(a: float, b: float, c: float) -> float:  # pragma: no cover - compiled
+    """``numpy.min`` of three numbers, NaN if any is NaN (the sign of a zero may differ)."""
+    if a != a or b != b or c != c:
+        return np.nan
+    out = a
+    if b < out:
+        out = b
+    if c < out:
+        out = c
+    return out
+
+
+@njit(**JIT)
 def _finish_kernel(
     command: FloatArray,
     s: FloatArray,
+    odom: FloatArray,
     active: NDArray[np.bool_],
     params: FloatArray,
     front: NDArray[np.bool_],
+    stop_state: NDArray[np.int64],
+    stop_ticks: NDArray[np.int64],
+    stop_side: FloatArray,
+    stop_from: FloatArray,
 ) -> None:  # pragma: no cover - compiled
-    """The remedies ``output_gain`` and ``stop_distance`` on the fuzzy commands.
+    """The remedies ``output_gain`` and ``stop_distance`` (with its escape) on the fuzzy
+    commands; :meth:`PaperNavigator._stop_numpy` is the reference of the escape.
 
     Parameters
     ----------
     command : (N, 2) the commands of the controllers in charge, 0 for inactive robots;
         updated in place
-    s, active, params : as for :func:`_decide_kernel`
+    s, odom, active : as for :func:`_decide_kernel`
+    params : as for :func:`_decide_kernel`, then the escape's (stop_patience [ticks],
+        stop_clear [units], stop_turn_max [ticks], stop_go [units], stop_speed)
     front : (16,) the sensors the remedy ``stop_distance`` watches
+    stop_state, stop_ticks, stop_side, stop_from : (N,), (N,), (N,), (N, 2) the
+        navigator's state of the escape (see :meth:`PaperNavigator.reset`); updated in
+        place when the remedy is on
     """
     gain, stop_distance = params[6], params[7]
+    patience, clear, turn_max, go, speed = params[9], params[10], params[11], params[12], params[13]
     n, m = s.shape
     for r in range(n):
         if not active[r]:
+            stop_state[r] = STOP_FREE
+            stop_ticks[r] = 0
             continue  # command stays 0
         c0 = command[r, 0]
         c1 = command[r, 1]
@@ -743,7 +852,7 @@ def _finish_kernel(
             c0 = -1.0 if c0 < -1.0 else (1.0 if c0 > 1.0 else c0)
             c1 = gain * c1
             c1 = -1.0 if c1 < -1.0 else (1.0 if c1 > 1.0 else c1)
-        if stop_distance > 0:  # remedy: no forward drive into a body ahead
+        if stop_distance > 0:  # remedy: no forward drive into a body ahead, and the escape
             fmin = np.inf
             first = True
             for i in range(m):
@@ -752,8 +861,52 @@ def _finish_kernel(
                     if first or v < fmin or v != v:
                         fmin = v
                         first = False
+            near = fmin < stop_distance
             forward = (c0 + c1) / 2.0
-            if fmin < stop_distance and forward > 0:
+            state = stop_state[r]
+            turn = False
+            if state == STOP_FREE:
+                stop_ticks[r] = stop_ticks[r] + 1 if near and forward > 0 else 0
+                turn = patience > 0 and stop_ticks[r] >= patience
+            elif state == STOP_GO:
+                dx = odom[r, 0] - stop_from[r, 0]
+                dy = odom[r, 1] - stop_from[r, 1]
+                if near:
+                    turn = True
+                elif dx * dx + dy * dy >= go * go:
+                    state = STOP_FREE
+                    stop_ticks[r] = 0
+            if turn:
+                left = _min3(s[r, 1], s[r, 3], s[r, 5])  # _LEFT_FRONT
+                right = _min3(s[r, 2], s[r, 4], s[r, 6])  # _RIGHT_FRONT
+                if left > right:
+                    stop_side[r] = 1.0
+                elif left < right:
+                    stop_side[r] = -1.0
+                elif (s[r, 1] + s[r, 3]) + s[r, 5] > (s[r, 2] + s[r, 4]) + s[r, 6]:
+                    stop_side[r] = 1.0
+                else:
+                    stop_side[r] = -1.0
+                state = STOP_TURN
+                stop_ticks[r] = 0
+            if state == STOP_TURN:
+                if fmin >= stop_distance + clear or stop_ticks[r] >= turn_max:
+                    stop_from[r, 0] = odom[r, 0]
+                    stop_from[r, 1] = odom[r, 1]
+                    state = STOP_GO if go > 0 else STOP_FREE
+                    stop_ticks[r] = 0
+                else:
+                    stop_ticks[r] += 1
+            stop_state[r] = state
+            if state == STOP_TURN:
+                u = stop_side[r] * speed
+                c0 = -u
+                c1 = u
+            elif state == STOP_GO:
+                c0 = speed
+                c1 = speed
+            forward = (c0 + c1) / 2.0
+            if near and forward > 0:
                 c0 = c0 - forward
                 c1 = c1 - forward
         command[r, 0] = c0
