@@ -579,3 +579,40 @@ def test_the_stop_never_drives_forward_into_a_body_ahead(case, which) -> None:
         command = nav.step(obs).command
         near = obs.readings[:, front].min(axis=1) < stop
         assert (command[near].mean(axis=1) <= 1e-15).all()  # the cut's rounding error
+
+
+class OldStop:
+    """The navigator without the stop, then the stop as it was before the escape (its
+    five lines of numpy, copied): the oracle of ``stop_patience = 0``."""
+
+    def __init__(self, config: Config, engine: str) -> None:
+        self.stop = config.navigator.remedies.stop_distance
+        bare = remedies(config, stop_distance=0.0)
+        self.nav = PaperNavigator(bare, OA, TO, engine=engine)  # type: ignore[arg-type]
+        self.cuts = 0
+
+    def reset(self, n_robots: int) -> None:
+        self.nav.reset(n_robots)
+
+    def step(self, obs: Observation) -> Decision:
+        d = self.nav.step(obs)
+        front = np.abs(paper.SENSOR_BEARINGS_DEG) <= paper._FRONT
+        near = obs.readings[:, front].min(axis=1) < self.stop
+        forward = d.command.mean(axis=1)
+        cut = near & (forward > 0)
+        command = np.where(cut[:, None], d.command - forward[:, None], d.command)
+        self.cuts += int(cut.sum())
+        return Decision(**{**d.__dict__, "command": np.where(obs.active[:, None], command, 0.0)})
+
+
+@pytest.mark.parametrize("engine", ["numpy", "numba"])
+@pytest.mark.parametrize("scenario", ["paper-no-obstacles", "post-ahead"])
+def test_stop_patience_0_is_the_old_remedy(engine: str, scenario: str) -> None:
+    cfg = remedies(load_config("default"), stop_patience=0.0)
+    world = post_ahead(20.0) if scenario == "post-ahead" else load_scenario(scenario)
+    old = OldStop(cfg, engine)
+    ref = run(world, cfg, controller=old)
+    new = run(world, cfg, controller=PaperNavigator(cfg, OA, TO, engine=engine))  # type: ignore[arg-type]
+    assert old.cuts > 0  # the stop did cut
+    for field in ("pose", "command", "branch", "R", "Phi"):
+        assert bits(getattr(ref, field)) == bits(getattr(new, field)), field
