@@ -126,9 +126,10 @@ class Remedies(_Frozen):
     )
     # The escape from a stop that lasts (stop_distance > 0). Per robot, a state machine:
     # FREE (the controllers drive; the stop above cuts forward motion) -> after
-    # stop_patience of uninterrupted cuts -> TURN (rotate in place, away from the
-    # nearer side, until the front half is clear) -> GO (straight ahead for stop_go
+    # stop_patience of uninterrupted cuts -> TURN (rotate in place towards the freer
+    # side of the front half, until it is clear) -> GO (straight ahead for stop_go
     # units) -> FREE. A body within stop_distance ahead during GO starts a new TURN.
+    # The stop applies to every command. docs/deviations.md §4 has the measurements.
     stop_patience: float = Field(
         1.0,
         ge=0,
@@ -138,7 +139,7 @@ class Remedies(_Frozen):
         "ahead (the remedy before the escape)",
     )
     stop_clear: float = Field(
-        1.0,
+        2.0,
         ge=0,
         description="escape: TURN ends when every front-half sensor (|bearing| <= 67.5 "
         "deg) reads at least stop_distance + stop_clear [units]",
