@@ -141,7 +141,12 @@ KERNELS: dict[str, Kernel] = {
             " F1, F1, F1, S1",
             1.8,
         ),
-        Kernel("fuzzynav.controllers.paper", "_finish_kernel", "F2, F2, B1, F1, B1", 0.5),
+        Kernel(
+            "fuzzynav.controllers.paper",
+            "_finish_kernel",
+            "F2, F2, F2, B1, F1, B1, I1, I1, F1, F2",
+            0.5,
+        ),
         Kernel("fuzzynav.fuzzy.fast", "infer_rows", "F2, RF1, RI1, B1, F2", 15.1),
         # portable math called from Python: the robots' initial headings
         # (RobotSpec.initial_heading_rad), the beams' half-angle (geometry)
