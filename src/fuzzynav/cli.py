@@ -12,10 +12,15 @@ import sys
 import time
 from collections.abc import Callable, Sequence
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 from fuzzynav import __version__
 from fuzzynav.errors import InputError
+
+if TYPE_CHECKING:
+    from matplotlib.figure import Figure
+
+    from fuzzynav.runlog import Writer
 
 
 def _console(quiet: bool = False) -> Any:
@@ -123,18 +128,23 @@ def _outcome_table(metrics: dict[str, Any]) -> Any:
 
 
 #: ``save(name, writer) -> final path``: writes one output file (see :func:`_write_figures`).
-Saver = Callable[[str, Callable[[Path], None]], Path]
+Saver = Callable[[str, "Writer"], Path]
 
 
 def _saver(out: Path) -> Saver:
     """Write files straight into the folder ``out``, each atomically."""
     from fuzzynav.runlog import atomic_write
 
-    def save(name: str, writer: Callable[[Path], None]) -> Path:
+    def save(name: str, writer: Writer) -> Path:
         atomic_write(out / name, writer)
         return out / name
 
     return save
+
+
+def _png(fig: Figure, dpi: int) -> Writer:
+    """A writer that saves ``fig`` as a PNG of ``dpi`` dots per inch."""
+    return lambda p: fig.savefig(p, dpi=dpi, format="png")
 
 
 def _write_figures(traj: Any, save: Saver, quiet: bool = False) -> tuple[list[Path], list[str]]:
@@ -162,9 +172,7 @@ def _write_figures(traj: Any, save: Saver, quiet: bool = False) -> tuple[list[Pa
             if notice:
                 notices.append(f"{name}.png: {notice}")
             if fig is not None:
-                written.append(
-                    save(f"{name}.png", lambda p, fig=fig: fig.savefig(p, dpi=130, format="png"))
-                )
+                written.append(save(f"{name}.png", _png(fig, dpi=130)))
             bar(2 * k + 2, 2 * len(builders))
     finally:
         bar.close()
@@ -217,7 +225,8 @@ def cmd_run(args: argparse.Namespace) -> int:
             paths = write_run(traj, folder, progress=bar)
         finally:
             bar.close()
-        figures, notices = [], []
+        figures: list[Path] = []
+        notices: list[str] = []
         if not args.no_figures:
             figures, notices = _write_figures(traj, folder.write, args.quiet)
         if args.animate:
@@ -483,7 +492,7 @@ def cmd_controllers(args: argparse.Namespace) -> int:
     for system in systems:
         path = out / f"{system.name}.png"
         fig = controller_figure(system)
-        atomic_write(path, lambda p, fig=fig: fig.savefig(p, dpi=120, format="png"))
+        atomic_write(path, _png(fig, dpi=120))
         con.print(f"wrote {path}")
     return 0
 

@@ -58,6 +58,9 @@ _RUN_ID = b"fuzzynav.run_id"
 _CONTROLLER = b"fuzzynav.controller"
 #: First line of scenario.yaml and config.yaml (a YAML comment: loaders ignore it).
 _HEADER = "# fuzzynav run {run_id}, controller {controller}\n"
+
+#: ``writer(path)`` writes one file at ``path``; whatever it returns is ignored.
+Writer = Callable[[Path], object]
 _HEADER_RE = re.compile(r"# fuzzynav run ([0-9a-f]+), controller (\S+)")
 
 _SENSOR_COLUMNS = [f"s{i}" for i in range(N_SENSORS)]
@@ -106,7 +109,7 @@ def atomic_open(path: Path, mode: str = "w") -> Iterator[IO[Any]]:
         os.fsync(fh.fileno())
 
 
-def atomic_write(path: Path, writer: Callable[[Path], None]) -> None:
+def atomic_write(path: Path, writer: Writer) -> None:
     """Call ``writer(tmp_path)`` and rename the result to ``path`` atomically."""
     with _replacing(path) as tmp:
         writer(tmp)
@@ -194,7 +197,7 @@ class RunFolder:
     path: Path
     run_id: str
 
-    def write(self, name: str, writer: Callable[[Path], None]) -> Path:
+    def write(self, name: str, writer: Writer) -> Path:
         """Call ``writer(staged_path)`` for the file ``name``; return its final path.
 
         An OSError (a full disk, say) is re-raised naming the final path.
@@ -355,12 +358,13 @@ def run_folder(
     except OSError as err:
         raise _named(err, Path(err.filename or target.parent)) from None
     try:
-        stage = tempfile.mkdtemp(
-            prefix=f".{target.name}.{os.getpid()}.", suffix=".tmp", dir=target.parent
+        stage = Path(
+            tempfile.mkdtemp(
+                prefix=f".{target.name}.{os.getpid()}.", suffix=".tmp", dir=target.parent
+            )
         )
     except OSError as err:
         raise _named(err, target) from None
-    stage = Path(stage)
     os.chmod(stage, stat.S_IMODE(target.stat().st_mode) if target.is_dir() else 0o777 & ~_umask())
     try:
         yield RunFolder(target=target, path=stage, run_id=uuid.uuid4().hex)
@@ -402,7 +406,7 @@ def write_run(
     def with_meta(table: pa.Table) -> pa.Table:
         return table.replace_schema_metadata({**(table.schema.metadata or {}), **meta})
 
-    def text(body: str) -> Callable[[Path], None]:
+    def text(body: str) -> Writer:
         return lambda p: p.write_text(header + body, encoding="utf-8")
 
     def metrics_json(p: Path) -> None:
@@ -413,7 +417,7 @@ def write_run(
             json.dump(metrics, fh, indent=2, default=_json_default, allow_nan=False)
             fh.write("\n")
 
-    steps: list[tuple[str, str, Callable[[Path], None]]] = [
+    steps: list[tuple[str, str, Writer]] = [
         ("scenario", SCENARIO_FILE, text(dump_scenario(traj.scenario))),
         ("config", CONFIG_FILE, text(dump_config(traj.config))),
         (
