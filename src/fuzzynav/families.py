@@ -393,7 +393,7 @@ def _q(x: float) -> float:
     return round(float(x), _DECIMALS)
 
 
-def _qp(p: Sequence[float]) -> XY:
+def _qp(p: Sequence[float] | FloatArray) -> XY:
     return (_q(p[0]), _q(p[1]))
 
 

@@ -27,7 +27,7 @@ import os
 from importlib import resources
 from importlib.resources.abc import Traversable
 from pathlib import Path
-from typing import Any, TypeVar
+from typing import Any, TypeVar, cast
 
 import yaml
 from pydantic import BaseModel, ValidationError
@@ -231,7 +231,7 @@ def _build(text: str, file: str | None, loader: type[Any]) -> Any:
             return
         top = stack[-1]
         if not top.is_mapping:
-            top.value.append(value)
+            cast(list[Any], top.value).append(value)  # not a mapping: a list
         elif top.key is _NO_KEY:
             try:
                 duplicate = value in top.value

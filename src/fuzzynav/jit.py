@@ -43,7 +43,7 @@ import sys
 import time
 from collections.abc import Iterable, Sequence
 from dataclasses import dataclass
-from typing import TYPE_CHECKING, Any, TextIO
+from typing import TYPE_CHECKING, Any, Literal, TextIO
 
 if TYPE_CHECKING:
     from fuzzynav.config import Config
@@ -89,8 +89,17 @@ class Kernel:
         """The argument types as a tuple of numba types."""
         from numba import types
 
-        scalars = {"f8": types.float64, "i8": types.int64, "b1": types.boolean}
-        dtypes = {"F": types.float64, "I": types.int64, "B": types.boolean, "S": types.int8}
+        scalars: dict[str, types.Type] = {
+            "f8": types.float64,
+            "i8": types.int64,
+            "b1": types.boolean,
+        }
+        dtypes: dict[str, types.Type] = {
+            "F": types.float64,
+            "I": types.int64,
+            "B": types.boolean,
+            "S": types.int8,
+        }
         out = []
         for code in (c.strip() for c in self.args.split(",")):
             if code in scalars:
@@ -98,7 +107,7 @@ class Kernel:
                 continue
             readonly = code.startswith("R")
             code = code.removeprefix("R")
-            layout = "A" if code.endswith("A") else "C"
+            layout: Literal["A", "C"] = "A" if code.endswith("A") else "C"
             dtype, ndim = dtypes[code[0]], int(code[1:].removesuffix("A"))
             out.append(types.Array(dtype, ndim, layout, readonly=readonly))
         return tuple(out)

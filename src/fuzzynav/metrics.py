@@ -366,7 +366,12 @@ def robot_metrics(traj: Trajectory) -> list[dict[str, MetricValue]]:
         path_end = min(n_before, n_rows - 1) if event is not None else n_upto - 1
         arrived = event is not None and event.kind == "arrived"
         collided = event is not None and event.kind == "collision"
-        kind = COLLISION_CLASSES.get(event.other_kind, "static") if collided else ""
+        # (`event is not None` again: mypy does not narrow `event` through `collided`)
+        kind = (
+            COLLISION_CLASSES.get(event.other_kind, "static")
+            if collided and event is not None
+            else ""
+        )
 
         steps = np.diff(traj.pose[: path_end + 1, i, :2], axis=0)
         path = float(fm.np_hypot(steps[:, 0], steps[:, 1]).sum())

@@ -778,4 +778,4 @@ def _make_paper_navigator(config: Config) -> PaperNavigator:
         except ValueError as exc:
             reason = str(exc).removeprefix(f"{source}: ")
             raise InputError(source, f"navigator.{field}", reason) from None
-    return PaperNavigator(config, *systems)
+    return PaperNavigator(config, systems[0], systems[1])  # (oa_flc, to_flc)
