@@ -474,7 +474,7 @@ def frame_legend_handles(
         # the style path_graph (fuzzynav.plot.run) draws the scenario's walls in
         other.append(Line2D([], [], color="0.15", lw=2.5, label="wall"))
     if sc.moving_obstacles:
-        other.append(Patch(**MOVING_END, label="moving obstacle"))  # type: ignore[arg-type]
+        other.append(Patch(**MOVING_END, label="moving obstacle"))
         other.append(Line2D([], [], color=MOVING_COLOR, ls="--", lw=1.0, label="… its path"))
     if beams:
         other.append(Patch(facecolor=NO_ECHO_RGBA[:3], alpha=0.25, label="beam: no echo"))

@@ -24,7 +24,7 @@ from __future__ import annotations
 
 from collections.abc import Callable, Iterable, Sequence
 from dataclasses import dataclass, field
-from typing import TYPE_CHECKING
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 from matplotlib.collections import LineCollection, PathCollection, PolyCollection
@@ -86,8 +86,19 @@ ROBOT_COLORS: tuple[str, ...] = (
 STATIC_FACE = "0.62"
 STATIC_EDGE = "0.35"
 MOVING_COLOR = "0.25"
-MOVING_START = {"facecolor": "white", "edgecolor": "0.35", "linewidth": 0.9, "linestyle": "--"}
-MOVING_END = {"facecolor": "0.85", "edgecolor": "0.2", "linewidth": 0.9, "hatch": "//////"}
+# Patch/Circle keyword styles (Any: matplotlib types each keyword differently)
+MOVING_START: dict[str, Any] = {
+    "facecolor": "white",
+    "edgecolor": "0.35",
+    "linewidth": 0.9,
+    "linestyle": "--",
+}
+MOVING_END: dict[str, Any] = {
+    "facecolor": "0.85",
+    "edgecolor": "0.2",
+    "linewidth": 0.9,
+    "hatch": "//////",
+}
 OA_SHADE = "#fde6cc"  # light orange: OA-FLC
 SPECIAL_SHADE = "#f6b87a"  # deeper orange: OA-FLC with a special situation (SPEC §6)
 LEFT_COLOR = "tab:blue"
@@ -314,7 +325,7 @@ def path_graph(
     # Bounding box of everything drawn: rows of [x_min, y_min, x_max, y_max].
     boxes: list[list[float]] = []
 
-    def _box(x: float, y: float, pad: float = 0.0) -> None:
+    def _box(x: float, y: float, *, pad: float = 0.0) -> None:
         boxes.append([x - pad, y - pad, x + pad, y + pad])
 
     # Arena and walls.
@@ -394,13 +405,17 @@ def path_graph(
         ax.add_patch(c1)
         art.moving_start.append(c0)
         art.moving_end.append(c1)
-        for xy, labels, style in (
+        # (the label's anchor, the list it goes in, its Text keywords)
+        label_specs: tuple[tuple[NDArray[np.float64], list[Text], dict[str, Any]], ...] = (
             (start, art.moving_labels, {"color": "0.4", "fontstyle": "italic"}),
             (end, art.moving_end_labels, {"color": "0.05"}),
-        )[: 2 if label_moving else 0]:
-            off = xy + (mob.radius + 1.2) * _unit(np.pi / 4)
+        )
+        for anchor, labels, style in label_specs[: 2 if label_moving else 0]:
+            off = anchor + (mob.radius + 1.2) * _unit(np.pi / 4)
             labels.append(
-                ax.text(*off, mob.name, ha="left", va="bottom", fontsize=8, zorder=3, **style)
+                ax.text(
+                    off[0], off[1], mob.name, ha="left", va="bottom", fontsize=8, zorder=3, **style
+                )
             )
             _box(*off, pad=3.0)
 
@@ -456,9 +471,17 @@ def path_graph(
         course = np.arctan2(spec.target[1] - spec.start[1], spec.target[0] - spec.start[0])
         p_r = centre0 + (r + 3.5) * _unit(course + np.pi + np.pi / 4)
         p_t = np.asarray(spec.target) + (r + 1.0) * _unit(course - np.pi / 4)
-        kw = {"ha": "center", "va": "center", "fontsize": 10, "fontweight": "bold", "zorder": 6}
-        art.robot_labels.append(ax.text(*p_r, spec.name, color=color, **kw))
-        art.target_labels.append(ax.text(*p_t, _target_label(spec.name, i), color=color, **kw))
+        kw: dict[str, Any] = {
+            "ha": "center",
+            "va": "center",
+            "fontsize": 10,
+            "fontweight": "bold",
+            "zorder": 6,
+        }
+        art.robot_labels.append(ax.text(p_r[0], p_r[1], spec.name, color=color, **kw))
+        art.target_labels.append(
+            ax.text(p_t[0], p_t[1], _target_label(spec.name, i), color=color, **kw)
+        )
         _box(*p_r, pad=3.0)
         _box(*p_t, pad=3.0)
 
@@ -476,12 +499,12 @@ def path_graph(
     hits = [e for e in traj.events if e.kind == "collision"]
     if hits:
         index = {name: i for i, name in enumerate(traj.robot_names)}
-        xy = np.array(
+        hit_xy = np.array(
             [pose[_row_at(t, e.time), index[e.robot], :2] for e in hits if e.robot in index]
         ).reshape(-1, 2)
         (stars,) = ax.plot(
-            xy[:, 0], xy[:, 1], ls="none", marker="*", ms=16, mfc=COLLISION_COLOR, mec="darkred",
-            mew=0.8, zorder=7, label="collision",
+            hit_xy[:, 0], hit_xy[:, 1], ls="none", marker="*", ms=16, mfc=COLLISION_COLOR,
+            mec="darkred", mew=0.8, zorder=7, label="collision",
         )  # fmt: skip
         art.collisions = stars
 
