@@ -423,45 +423,57 @@ _UFUNC: dict[str, Any] = {"cache": True}
 
 
 @vectorize(["float64(float64)"], **_UFUNC)
-def np_sin(x):  # pragma: no cover - compiled
+def _np_sin(x):  # pragma: no cover - compiled
     """Ufunc of :func:`sin`."""
     return sin(x)
 
 
 @vectorize(["float64(float64)"], **_UFUNC)
-def np_cos(x):  # pragma: no cover - compiled
+def _np_cos(x):  # pragma: no cover - compiled
     """Ufunc of :func:`cos`."""
     return cos(x)
 
 
 @vectorize(["float64(float64, float64)"], **_UFUNC)
-def np_arctan2(y, x):  # pragma: no cover - compiled
+def _np_arctan2(y, x):  # pragma: no cover - compiled
     """Ufunc of :func:`atan2` (argument order of ``numpy.arctan2``)."""
     return atan2(y, x)
 
 
 @vectorize(["float64(float64, float64)"], **_UFUNC)
-def np_hypot(x, y):  # pragma: no cover - compiled
+def _np_hypot(x, y):  # pragma: no cover - compiled
     """Ufunc of :func:`hypot`."""
     return hypot(x, y)
 
 
 @vectorize(["float64(float64)"], **_UFUNC)
-def np_log(x):  # pragma: no cover - compiled
+def _np_log(x):  # pragma: no cover - compiled
     """Ufunc of :func:`log`."""
     return log(x)
 
 
 @vectorize(["float64(float64)"], **_UFUNC)
-def np_arcsin(x):  # pragma: no cover - compiled
+def _np_arcsin(x):  # pragma: no cover - compiled
     """Ufunc of :func:`asin`."""
     return asin(x)
 
 
 @vectorize(["float64(float64)"], **_UFUNC)
-def np_arccos(x):  # pragma: no cover - compiled
+def _np_arccos(x):  # pragma: no cover - compiled
     """Ufunc of :func:`acos`."""
     return acos(x)
+
+
+#: The numba ufunc objects own the compiled loops; the names below are their plain numpy
+#: ufuncs, which skip numba's Python-level ``__call__`` (some 2 µs a call).
+_OWNERS = (_np_sin, _np_cos, _np_arctan2, _np_hypot, _np_log, _np_arcsin, _np_arccos)
+np_sin: np.ufunc = _np_sin.ufunc
+np_cos: np.ufunc = _np_cos.ufunc
+np_arctan2: np.ufunc = _np_arctan2.ufunc
+np_hypot: np.ufunc = _np_hypot.ufunc
+np_log: np.ufunc = _np_log.ufunc
+np_arcsin: np.ufunc = _np_arcsin.ufunc
+np_arccos: np.ufunc = _np_arccos.ufunc
 
 
 # -- Gaussian variates ----------------------------------------------------------------------
