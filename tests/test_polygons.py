@@ -296,8 +296,10 @@ def test_path_graph_and_replay_draw_polygons():
     assert "static obstacle" in labels
 
     scene = decode_replay(replay_html(traj)).meta["scene"]
-    edges = [w for w in scene["walls"] if w["name"] == "P1"]
-    assert [tuple(w["a"]) for w in edges] == [tuple(map(float, v)) for v in U_SHAPE]
+    # the replay gets the polygon itself (drawn filled), not its edges as walls
+    (poly,) = [p for p in scene["polygon_obstacles"] if p["name"] == "P1"]
+    assert [tuple(v) for v in poly["vertices"]] == [tuple(map(float, v)) for v in U_SHAPE]
+    assert not [w for w in scene["walls"] if w["name"] == "P1"]
 
 
 # -- validation ------------------------------------------------------------------------------
