@@ -84,3 +84,20 @@ def results_db(tmp_path_factory):
     conn.commit()
     conn.close()
     return path
+
+
+@pytest.fixture(scope="session")
+def warm_numba_cache(tmp_path_factory):
+    """Run once without limits: a cold numba cache (a fresh checkout, or changed kernels)
+    compiles for tens of seconds, which tests that bound a subprocess's time must not
+    measure."""
+    import subprocess
+    import sys
+    from pathlib import Path
+
+    folder = Path(tmp_path_factory.mktemp("warm"))
+    (folder / "s.yaml").write_text(
+        "name: warm\ntime_limit: 1\nrobots: [{name: R1, start: [0, 0], target: [9, 0]}]\n"
+    )
+    args = ["run", str(folder / "s.yaml"), "--out", str(folder / "out"), "--no-figures", "-q"]
+    subprocess.run([sys.executable, "-m", "fuzzynav.cli", *args], capture_output=True)

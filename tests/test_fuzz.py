@@ -78,15 +78,8 @@ trees = st.recursive(
 
 
 @pytest.fixture(scope="module", autouse=True)
-def _warm_numba_cache(tmp_path_factory: Any) -> None:
-    """One run without limits first: a cold numba cache (a fresh checkout, or changed
-    kernels) compiles for tens of seconds, which is not what the 30 s limit measures."""
-    folder = Path(tmp_path_factory.mktemp("warm"))
-    (folder / "s.yaml").write_text(
-        "name: warm\ntime_limit: 1\nrobots: [{name: R1, start: [0, 0], target: [9, 0]}]\n"
-    )
-    args = ["run", str(folder / "s.yaml"), "--out", str(folder / "out"), "--no-figures", "-q"]
-    subprocess.run([sys.executable, "-m", "fuzzynav.cli", *args], capture_output=True)
+def _warm(warm_numba_cache: None) -> None:
+    """The 30 s limit below measures the run, not a cold numba cache's compile."""
 
 
 def _limit_memory() -> None:
