@@ -676,7 +676,9 @@ def build_parser() -> argparse.ArgumentParser:
     b.set_defaults(func=cmd_bench)
 
     cp = sub.add_parser("compile", help="compile the numba kernels now (else the first run does)")
-    cp.add_argument("--quiet", "-q", action="store_true")
+    cp.add_argument(
+        "--quiet", "-q", action="store_true", help="print nothing (no progress, no paths)"
+    )
     cp.set_defaults(func=cmd_compile)
 
     rep = sub.add_parser("report", help="tables and plots of a benchmark's results database")
