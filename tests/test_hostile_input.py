@@ -376,3 +376,48 @@ def test_metrics_json_writes_null_for_non_finite_numbers(small: Path, tmp_path: 
     assert metrics["robots"][0]["max_odometry_error"] is None
     back = load_run(tmp_path / "run")
     assert back.events == traj.events
+
+
+def test_a_run_too_long_for_memory_is_refused_before_anything_is_allocated(
+    tmp_path: Path,
+) -> None:
+    """time_limit 1e5 s at dt 1 ms: 10**8 ticks, a log of tens of GiB, allocated up front
+    (a MemoryError traceback or minutes of work before). Now one line, at once."""
+    scenario = tmp_path / "long.yaml"
+    scenario.write_text(
+        "name: long\ntime_limit: 100000\nrobots: [{name: R1, start: [0, 0], target: [90, 0]}]\n"
+    )
+    config = tmp_path / "fine.yaml"
+    config.write_text("dt: 0.001\n")
+    out = tmp_path / "out"
+    args = ["run", str(scenario), "--config", str(config), "--out", str(out)]
+    proc = subprocess.run(
+        [sys.executable, "-m", "fuzzynav.cli", *args],
+        capture_output=True,
+        text=True,
+        timeout=60,
+        preexec_fn=_limit_memory,
+    )
+    assert proc.returncode == 2, proc.stderr
+    lines = proc.stderr.strip().splitlines()
+    assert len(lines) == 1 and "Traceback" not in proc.stderr
+    assert str(scenario) in lines[0] and "time_limit" in lines[0] and "ticks" in lines[0]
+    assert not out.exists()
+
+
+def test_run_size_problem_bounds_the_log(tmp_path: Path) -> None:
+    from fuzzynav.config import Config
+    from fuzzynav.scenario import Scenario
+    from fuzzynav.simulate import MAX_TICKS, run, run_size_problem
+
+    many = [{"name": f"R{i}", "start": [10 * i, 0], "target": [10 * i, 50]} for i in range(400)]
+    big = Scenario.model_validate({"name": "big", "robots": many, "time_limit": 10_000})
+    assert run_size_problem(big, Config()) is not None and "GiB" in run_size_problem(big, Config())
+    assert run_size_problem(big, Config(), log_every=0) is None  # outcomes only: small
+    with pytest.raises(ValueError, match="time_limit"):
+        run(big, Config())
+    fine = Config.model_validate({"dt": 0.001})
+    long = Scenario.model_validate(
+        {"name": "l", "robots": many[:1], "time_limit": (MAX_TICKS + 10) * 0.001}
+    )
+    assert "ticks" in run_size_problem(long, fine)

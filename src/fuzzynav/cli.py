@@ -184,13 +184,16 @@ def cmd_run(args: argparse.Namespace) -> int:
     from fuzzynav.io import load_config, load_scenario
     from fuzzynav.jit import prepare as prepare_kernels
     from fuzzynav.runlog import run_folder, write_run
-    from fuzzynav.simulate import run
+    from fuzzynav.simulate import run, run_size_problem
 
     if args.controller not in controller_names():
         known = ", ".join(controller_names())
         raise InputError(None, "--controller", f"unknown {args.controller!r}; known: {known}")
     scenario = load_scenario(args.scenario)
     config = load_config(args.config)
+    too_large = run_size_problem(scenario, config, args.log_every)
+    if too_large is not None:  # before anything is written or allocated
+        raise InputError(args.scenario, "time_limit", too_large)
     out = _output_dir(Path(args.out) if args.out else Path("runs") / scenario.name)
     con = _console(args.quiet)
     # The run folder is checked, and its staging folder made, before the simulation; it

@@ -45,6 +45,39 @@ def _streams(seed: int, n: int) -> tuple[list[np.random.Generator], list[np.rand
     return sensors, encoders
 
 
+#: Most ticks one run may have, and most bytes its log may take: beyond, a run would not
+#: fit a machine's memory (the log is allocated up front) or finish in reasonable time.
+MAX_TICKS = 10_000_000
+MAX_LOG_BYTES = 4 * 1024**3
+
+
+def run_size_problem(scenario: Scenario, config: Config, log_every: int = 1) -> str | None:
+    """Why a run of ``scenario`` would be too large (ticks or log memory), or None.
+
+    The reason names ``time_limit`` and what to change; :func:`run` raises it as a
+    ``ValueError``, the CLI as a one-line error naming the scenario file.
+    """
+    dt = config.dt
+    n_ticks = int(np.floor(scenario.time_limit / dt + 1e-9))
+    if n_ticks > MAX_TICKS:
+        return (
+            f"{scenario.time_limit:g} s at dt {dt:g} s is {n_ticks} ticks, more than "
+            f"{MAX_TICKS}; use a shorter time_limit or a larger dt"
+        )
+    n = len(scenario.robots)
+    m = len(scenario.moving_obstacles)
+    rows = (n_ticks // log_every + 2) if log_every > 0 else 2
+    per_row = 8 * (n * (3 + 3 + 2 + 2 + N_SENSORS + 6) + 2 * m) + 2 * n
+    size = rows * per_row + (n_ticks + 1) * m * 16  # the log, and the obstacles' path
+    if size > MAX_LOG_BYTES:
+        return (
+            f"the log of {rows} rows of {n} robots would take {size / 1024**3:.1f} GiB, more "
+            f"than {MAX_LOG_BYTES / 1024**3:.0f}; use a shorter time_limit, or log every "
+            "k-th tick (--log-every)"
+        )
+    return None
+
+
 def run(
     scenario: Scenario,
     config: Config | None = None,
@@ -106,6 +139,9 @@ def run(
     n_ticks = int(np.floor(scenario.time_limit / dt + 1e-9))
     if log_every < 0:
         raise ValueError(f"log_every must be >= 0 (0 = outcomes only), got {log_every}")
+    problem = run_size_problem(scenario, cfg, log_every)
+    if problem is not None:
+        raise ValueError(f"time_limit: {problem}")
     # rows: every `log_every`-th tick, plus the final state (outcomes only: first + final)
     rows = (n_ticks // log_every + 2) if log_every > 0 else 2
     m = state.moving.shape[0]
