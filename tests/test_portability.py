@@ -113,6 +113,16 @@ _FORBIDDEN_NUMPY = (
     "power float_power sinh cosh tanh arcsinh arccosh arctanh cbrt sinc"
 ).split()
 _FORBIDDEN_MATH = "sin cos tan asin acos atan atan2 hypot exp expm1 log log1p log2 log10 pow"
+#: numpy.random.Generator methods whose transforms call libm (ziggurat tails, logs,
+#: powers); ``random``, ``uniform``, ``integers``, ``choice`` and the shuffles are exact.
+_FORBIDDEN_GENERATOR = (
+    "standard_normal normal exponential standard_exponential gamma standard_gamma "
+    "lognormal beta chisquare noncentral_chisquare f noncentral_f standard_t "
+    "standard_cauchy vonmises wald weibull pareto power rayleigh laplace gumbel "
+    "logistic logseries poisson binomial negative_binomial geometric zipf "
+    "hypergeometric multivariate_normal multivariate_hypergeometric dirichlet "
+    "triangular"
+).split()
 
 
 @pytest.mark.parametrize("config", ["default", "noisy"])
@@ -162,6 +172,7 @@ def test_no_simulation_module_names_a_cpu_dependent_function():
         path = src / entry
         files += sorted(path.rglob("*.py")) if path.is_dir() else [path]
     numpy_names, math_names = set(_FORBIDDEN_NUMPY), set(_FORBIDDEN_MATH.split())
+    generator_names = set(_FORBIDDEN_GENERATOR)
     found = []
     for file in files:
         for node in ast.walk(ast.parse(file.read_text())):
@@ -171,5 +182,13 @@ def test_no_simulation_module_names_a_cpu_dependent_function():
                     owner == "math" and name in math_names
                 ):
                     found.append(f"{file.relative_to(src)}:{node.lineno}: {owner}.{name}")
+            # a generator's method, called on any name but the portable module's
+            if (
+                isinstance(node, ast.Call)
+                and isinstance(node.func, ast.Attribute)
+                and node.func.attr in generator_names
+                and not (isinstance(node.func.value, ast.Name) and node.func.value.id == "fm")
+            ):
+                found.append(f"{file.relative_to(src)}:{node.lineno}: .{node.func.attr}(...)")
     assert len(files) > 20
     assert not found, "use fuzzynav.fpmath instead:\n" + "\n".join(found)

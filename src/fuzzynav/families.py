@@ -873,7 +873,7 @@ def random_walk(
         for _ in range(waypoints - 1):
             # 50 candidate steps at once; the first that stays in the box and clear of
             # every start and target is taken (none: redraw the whole walk)
-            h = heading + math.radians(turn) * g.standard_normal(50)
+            h = heading + math.radians(turn) * fm.standard_normal(g, 50)
             length = g.uniform(step_min, step_max, size=50)
             here = np.array(verts[-1])
             ends = np.round(here + length[:, None] * np.stack([fm.np_cos(h), fm.np_sin(h)], 1), 3)
