@@ -160,6 +160,7 @@ _SIM_PATH = [
     "world.py",
     "simulate.py",
     "families.py",
+    "mapping.py",
     "controllers",
     "fuzzy",
 ]
