@@ -383,8 +383,8 @@ def still_run(scenario_kw: dict, seconds: float = 1.0) -> OccupancyMap:
 
 
 @pytest.mark.parametrize("heading", [0.0, 20.0])
-def test_a_wall_ahead_is_mapped_on_the_wall_free_before_it_and_unknown_behind(heading):
-    wall_x = 60.5
+@pytest.mark.parametrize("wall_x", [60.5, 60.95])
+def test_a_wall_ahead_is_mapped_on_the_wall_free_before_it_and_unknown_behind(heading, wall_x):
     m = still_run(
         {
             "robots": [{"name": "R", "start": [50, 50], "target": [40, 50], "heading": heading}],
