@@ -47,6 +47,7 @@ def test_signature_codes_are_the_types_numba_gives_arrays():
         "RI1": np.zeros(3, dtype=np.int64),
         "B1": np.zeros(3, dtype=bool),
         "S1": np.zeros(3, dtype=np.int8),
+        "H3": np.zeros((3, 2, 2), dtype=np.int16),
         "f8": 1.5,
         "i8": 7,
     }

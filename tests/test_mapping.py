@@ -246,12 +246,13 @@ def test_inflation_matches_brute_force(h, w, seed, radius_cells):
 def test_path_free_is_line_of_sight_on_the_brute_force_inflated_map(seed, a, b, radius):
     p = MapParams(cells=8, scroll_margin=0, cell_size=0.5, margin=0.25)
     m = OccupancyMap(1, p)
-    m.reset([[0.0, 0.0]])  # window origin at cell -4: world = (cell - 4) * 0.5
+    m.reset([[0.0, 0.0]], [radius])  # window origin at cell -4: world = (cell - 4) * 0.5
     rng = np.random.default_rng(seed)
     m.logodds[0] = np.where(rng.random((8, 8)) < 0.08, 6, rng.integers(-8, 4, (8, 8)))
+    m.recount()
     blocked = brute_inflate(m.logodds[0], p.occ_threshold, (radius + p.margin) / p.cell_size)
     to_world = lambda c: [(c[0] - 4) * 0.5, (c[1] - 4) * 0.5]  # noqa: E731
-    free = m.path_free([0], [to_world(a)], [to_world(b)], [radius])[0]
+    free = m.path_free([0], [to_world(a)], [to_world(b)])[0]
     strict = touched_cells(a, b, (8, 8))
     grown = touched_cells(a, b, (8, 8), grow=1e-6)
     if any(blocked[iy, ix] for ix, iy in strict):
@@ -267,9 +268,10 @@ def test_path_free_is_line_of_sight_on_the_brute_force_inflated_map(seed, a, b, 
 def test_plan_cost_equals_dijkstra_on_the_inflated_map(seed, radius):
     p = MapParams(cells=16, scroll_margin=0, lookahead=6.0)
     m = OccupancyMap(2, p)
-    m.reset([[0.0, 0.0], [0.0, 0.0]])  # origin at cell -8
+    m.reset([[0.0, 0.0], [0.0, 0.0]], [radius, radius])  # origin at cell -8
     rng = np.random.default_rng(seed)
     m.logodds[:] = np.where(rng.random((2, 16, 16)) < 0.12, 5, 0)
+    m.recount()
     blocked = [brute_inflate(m.logodds[i], p.occ_threshold, radius) for i in range(2)]
     free = [np.argwhere(~b) for b in blocked]  # (iy, ix)
     if min(len(f) for f in free) < 2:
@@ -277,7 +279,7 @@ def test_plan_cost_equals_dijkstra_on_the_inflated_map(seed, radius):
     picks = [f[rng.choice(len(f), 2, replace=False)] for f in free]
     start = np.array([[pk[0][1] - 8 + 0.5, pk[0][0] - 8 + 0.5] for pk in picks])
     goal = np.array([[pk[1][1] - 8 + 0.3, pk[1][0] - 8 + 0.7] for pk in picks])
-    res = m.plan([0, 1], start, goal, [radius, radius])
+    res = m.plan([0, 1], start, goal)
     for i in range(2):
         s = (picks[i][0][1], picks[i][0][0])
         d = shortest(blocked[i], s)[picks[i][1][0] * 16 + picks[i][1][1]]
@@ -295,15 +297,16 @@ def test_plan_cost_equals_dijkstra_on_the_inflated_map(seed, radius):
 def test_plan_to_a_goal_outside_the_window_or_blocked_uses_the_nearest_cell():
     p = MapParams(cells=20, scroll_margin=0, lookahead=100.0)
     m = OccupancyMap(1, p)
-    m.reset([[0.0, 0.0]])  # cells -10 .. 9
+    m.reset([[0.0, 0.0]], [1.0])  # cells -10 .. 9
     # outside: the window's nearest cell is (19, 12) (world cell (9, 2)), seen from start
-    res = m.plan([0], [[0.5, 0.5]], [[500.0, 2.5]], [1.0])
+    res = m.plan([0], [[0.5, 0.5]], [[500.0, 2.5]])
     assert res.ok[0]
     np.testing.assert_allclose(res.subgoal[0], [9.5, 2.5])
     assert res.cost[0] == pytest.approx(octile((10, 10), (19, 12)))
     # a goal inside an occupied block: the nearest free cell of the inflated map
     m.logodds[0, 14:17, 14:17] = 10  # world cells 4..6
-    res = m.plan([0], [[0.5, 0.5]], [[5.5, 5.5]], [1.0])
+    m.recount()
+    res = m.plan([0], [[0.5, 0.5]], [[5.5, 5.5]])
     blocked = brute_inflate(m.logodds[0], p.occ_threshold, 1.0)
     free = np.argwhere(~blocked)
     d2 = ((free - [15, 15]) ** 2).sum(axis=1)
@@ -311,7 +314,7 @@ def test_plan_to_a_goal_outside_the_window_or_blocked_uses_the_nearest_cell():
     assert res.ok[0]
     np.testing.assert_allclose(res.subgoal[0], [nearest[1] - 10 + 0.5, nearest[0] - 10 + 0.5])
     # a blocked start: planning starts from the nearest free cell
-    res = m.plan([0], [[5.5, 5.5]], [[-5.5, -5.5]], [1.0])
+    res = m.plan([0], [[5.5, 5.5]], [[-5.5, -5.5]])
     assert res.ok[0]
     assert res.cost[0] == pytest.approx(
         shortest(blocked, (nearest[1], nearest[0]))[4 * 20 + 4], abs=1e-9
@@ -342,7 +345,7 @@ class MapDriver:
         rob = self.config.robot
         centre, heading = body_pose(obs.odom, rob.axle_offset)
         if not self.started:
-            self.map.reset(centre)
+            self.map.reset(centre, obs.radius)
             self.started = True
         self.map.update(centre, heading, obs.radius, obs.readings, self.config.sensors.range)
         self.origins.append(self.map.origin.copy())
@@ -350,11 +353,9 @@ class MapDriver:
         target = obs.target.copy()
         if self.mode == "plan":
             idx = np.arange(n)
-            blocked = ~self.map.path_free(idx, centre, obs.target, obs.radius)
+            blocked = ~self.map.path_free(idx, centre, obs.target)
             if blocked.any():
-                res = self.map.plan(
-                    idx[blocked], centre[blocked], obs.target[blocked], obs.radius[blocked]
-                )
+                res = self.map.plan(idx[blocked], centre[blocked], obs.target[blocked])
                 target[blocked] = res.subgoal
                 self.plans += 1
         dist, bearing, D, Psi = goal_inputs(centre, heading, target, obs.radius)
@@ -471,19 +472,71 @@ def test_memory_does_not_grow_with_the_run():
 
     def after(ticks: int) -> tuple[int, dict]:
         m = OccupancyMap(3)
-        m.reset(np.zeros((3, 2)))
+        m.reset(np.zeros((3, 2)), np.full(3, 4.0))
         for t in range(ticks):
             centre = np.array([[0.4 * t, 0.0], [0.0, -0.3 * t], [5 * np.sin(t / 9), 0.0]])
             readings = rng.uniform(0.0, 40.0, (3, 16))
             m.update(centre, np.full(3, 0.1 * t), np.full(3, 4.0), readings, 30.0)
             if t % 50 == 0:
-                m.plan([0, 1, 2], centre, centre + 60.0, np.full(3, 4.0))
+                m.plan([0, 1, 2], centre, centre + 60.0)
         arrays = {k: (v.shape, v.dtype) for k, v in vars(m).items() if isinstance(v, np.ndarray)}
         return m.nbytes, arrays
 
     short, long = after(20), after(3000)
     assert short == long
     assert short[0] == sum(np.prod(s) * d.itemsize for s, d in short[1].values())
+
+
+@pytest.mark.parametrize("seed", [0, 1])
+def test_the_inflation_kept_by_update_equals_a_recount_after_scrolls(seed):
+    # random readings (NaN and skipped echoes too) from robots that move fast enough to
+    # scroll often; radii differ per robot, so the disks do
+    rng = np.random.default_rng(seed)
+    p = MapParams(cells=48, scroll_margin=20, margin=0.7, l_occ=5, l_free=-2)
+    m = OccupancyMap(3, p)
+    radius = np.array([4.0, 2.5, 1.0])
+    m.reset(np.zeros((3, 2)), radius)
+    centre = np.zeros((3, 2))
+    origins = set()
+    for t in range(400):
+        centre += rng.normal(0.0, 1.5, (3, 2)) + np.array([0.6, -0.3])
+        readings = (
+            rng.uniform(0.0, 30.0, (3, 16)) * (rng.random((3, 16)) < 0.7)
+            + (rng.random((3, 16)) < 0.3) * 30.0
+        )
+        readings[rng.random((3, 16)) < 0.05] = np.nan
+        skip = rng.random((3, 16)) < 0.1
+        m.update(centre, rng.uniform(-4, 4, 3), radius, readings, 20.0, skip=skip)
+        origins.add(tuple(m.origin[0]))
+        if t % 25 == 24:
+            for i in range(3):
+                r = (radius[i] + p.margin) / p.cell_size
+                want = brute_inflate(m.logodds[i], p.occ_threshold, r)
+                np.testing.assert_array_equal(m.blocked(i), want)
+                assert m.near[i].min() >= 0
+    assert len(origins) > 5
+    assert (m.logodds >= p.occ_threshold).sum() > 20
+
+
+def test_bad_inputs_are_refused():
+    m = OccupancyMap(2)
+    m.reset(np.zeros((2, 2)), [4.0, 4.0])
+    with pytest.raises(IndexError):
+        m.plan([2], [[0.0, 0.0]], [[1.0, 1.0]])
+    with pytest.raises(IndexError):
+        m.path_free([-1], [[0.0, 0.0]], [[1.0, 1.0]])
+    with pytest.raises(ValueError, match="finite"):
+        m.plan([0], [[np.nan, 0.0]], [[1.0, 1.0]])
+    with pytest.raises(ValueError, match="finite"):
+        m.path_free(np.array([True, False]), [[0.0, 0.0]], [[np.inf, 1.0]])
+    with pytest.raises(ValueError, match="shape"):
+        m.update(np.zeros((2, 2)), np.zeros(2), [4.0, 4.0], np.zeros((2, 15)), 30.0)
+    with pytest.raises(ValueError, match="scroll_margin"):
+        MapParams(cells=40, scroll_margin=20)
+    # a robot whose centre is not finite is left alone; NaN readings mark nothing
+    before = m.logodds.copy()
+    m.update([[np.nan, 0.0], [0.0, 0.0]], [0.0, 0.0], 4.0, np.full((2, 16), np.nan), 30.0)
+    np.testing.assert_array_equal(m.logodds, before)
 
 
 # -- integration: out of a pocket -----------------------------------------------------------

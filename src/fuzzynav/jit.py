@@ -70,7 +70,8 @@ class Kernel:
     module, name : where the ``numba`` dispatcher is (``module.name``)
     args : the argument types, comma-separated: ``F1``/``F2``/``F3`` a C-contiguous
         float64 array of 1/2/3 dimensions, ``R`` before it read-only, ``A`` after it any
-        layout; ``I1`` int64, ``B1`` bool, ``S1`` int8 arrays; ``f8``, ``i8`` scalars
+        layout; ``I1`` int64, ``B1`` bool, ``S1`` int8, ``H1`` int16 arrays; ``f8``, ``i8``
+        scalars
     seconds : CPU seconds its compilation took on the reference VM (2 AMD EPYC CPUs,
         numba 0.68; ``benchmarks/cold_start.py --breakdown``), used to split the work
         and to announce how long it takes
@@ -99,6 +100,7 @@ class Kernel:
             "I": types.int64,
             "B": types.boolean,
             "S": types.int8,
+            "H": types.int16,
         }
         out = []
         for code in (c.strip() for c in self.args.split(",")):
@@ -157,6 +159,28 @@ KERNELS: dict[str, Kernel] = {
             0.5,
         ),
         Kernel("fuzzynav.fuzzy.fast", "infer_rows", "F2, RF1, RI1, B1, F2", 15.1),
+        # the occupancy map and planner (fuzzynav.mapping), for a controller that maps
+        # (seconds: CPU time on the reference VM under load, fpmath's sincos included)
+        Kernel(
+            "fuzzynav.mapping",
+            "_update_kernel",
+            "S3, I2, F2, F1, F1, F2, f8, B2, B1, F1, F1, I1, I1, f8, f8, f8, i8, i8, i8, i8, f8,"
+            " i8, i8, H3, I2, I1, S2",
+            8.0,
+        ),
+        Kernel(
+            "fuzzynav.mapping",
+            "_plan_kernel",
+            "H3, I2, I1, F2, F2, f8, f8, i8, F1, I1, I1, I1, F1, F1, I1, I1, I1, I1, F2, I1, F1,"
+            " I1",
+            5.0,
+        ),
+        Kernel(
+            "fuzzynav.mapping",
+            "_path_free_kernel",
+            "H3, I2, I1, F2, F2, f8, I1, B1",
+            0.4,
+        ),
         # portable math called from Python: the robots' initial headings
         # (RobotSpec.initial_heading_rad), the beams' half-angle (geometry)
         Kernel("fuzzynav.fpmath", "atan2", "f8, f8", 0.3),

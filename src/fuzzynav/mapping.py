@@ -19,13 +19,14 @@ The window is placed with the robot's start in cell ``(cells // 2, cells // 2)``
 *scrolls*: when, at an update, the robot's cell is fewer than ``scroll_margin`` cells
 from an edge, the window shifts by whole cells so that the robot's cell is the centre
 cell again; cells that leave the window are forgotten, cells that enter are unknown.
-So memory never grows: **per robot, ``cells**2`` bytes of log-odds plus 16 bytes of
-origin** (16,400 bytes with the default 128 x 128). The planner's scratch arrays are
-shared by all robots (about ``229 cells**2 + 32 min(max_expansions, cells**2)``
-bytes, 4.0 MB with the defaults; :attr:`OccupancyMap.nbytes`). With
-``scroll_margin * cell_size >= radius + rho + cell_size`` no beam ever reaches
-outside the window (the defaults: 40 units >= 4 + 30 + 1); otherwise the cells
-beyond the window are simply not updated.
+So memory never grows: **per robot, ``3 cells**2`` bytes (log-odds, int8, and the
+inflation counts ``near``, int16) plus ``32 + 8 (2 ceil(R) + 1)`` bytes (origin,
+inflation radius ``R`` in cells and its disk): 49,256 bytes with the defaults (128 x
+128 cells, inflation 4 units)**. The planner's scratch arrays are shared by all robots:
+``41 cells**2 + 24 (8 min(max_expansions, cells**2) + 1)`` bytes, 2.24 MB with the
+defaults (:attr:`OccupancyMap.nbytes` counts both). With ``scroll_margin * cell_size
+>= radius + rho + cell_size`` no beam ever reaches outside the window (the defaults:
+40 units >= 4 + 30 + 1); otherwise the cells beyond the window are simply not updated.
 
 Updating from the readings (:meth:`OccupancyMap.update`)
 -------------------------------------------------------
@@ -60,11 +61,15 @@ finite or that ``active`` excludes.
 Planning (:meth:`OccupancyMap.plan`)
 ------------------------------------
 The occupied cells are *inflated*: a cell is blocked when the centre of an occupied
-cell lies at a distance ``< (radius + margin) / cell_size`` cells from its centre
-(and an occupied cell always blocks itself). Unknown cells count as free (optimistic).
-A* on the 8-connected grid (step 1 or sqrt 2 cells, a diagonal step only when both cells
-it passes between are free: no corner cutting) with the octile heuristic, which is
-consistent, so the path is a shortest one. Then:
+cell lies at a distance ``< R = (radius + margin) / cell_size`` cells from its centre
+(an occupied cell always blocks itself), ``radius`` being the robot's, given to
+:meth:`OccupancyMap.reset`. :meth:`~OccupancyMap.update` keeps, per cell, the number of
+occupied cells that block it (``near``, int16): a cell crossing the threshold adds or
+removes its disk, a scroll recounts the window, so planning and :meth:`~OccupancyMap.path_free`
+read the inflated map for free. Unknown cells count as free (optimistic). A* on the
+8-connected grid (step 1 or sqrt 2 cells, a diagonal step only when both cells it passes
+between are free: no corner cutting) with the octile heuristic, which is consistent, so
+the path is a shortest one. Then:
 
 - start and goal cells are those of the given points; a goal outside the window is
   replaced by the window's cell nearest to it (its coordinates clamped to the window);
@@ -98,7 +103,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
-from typing import NamedTuple
+from typing import Any, NamedTuple
 
 import numpy as np
 from numba import njit
@@ -260,9 +265,8 @@ def _los(
 ) -> bool:  # pragma: no cover - compiled
     h, w = blocked.shape
     n = _cover(ax, ay, bx, by, h, w, buf)
-    flat = blocked.reshape(-1)
     for k in range(n):
-        if flat[buf[k]]:
+        if blocked[buf[k] // w, buf[k] % w]:
             return False
     return True
 
@@ -286,7 +290,7 @@ def line_of_sight(grid: ArrayLike, a: ArrayLike, b: ArrayLike) -> bool:
         False if any cell whose closed square the closed segment touches (corners
         included; see the module's docstring) is blocked. Cells outside the grid are free.
     """
-    g = np.ascontiguousarray(grid, dtype=np.bool_)
+    g = np.require(grid, np.bool_, ["C", "W"])
     if g.ndim != 2:
         raise ValueError(f"grid must be 2-D, got shape {g.shape}")
     pa = np.asarray(a, dtype=np.float64).reshape(2)
@@ -300,59 +304,47 @@ def line_of_sight(grid: ArrayLike, a: ArrayLike, b: ArrayLike) -> bool:
 # -- inflation -------------------------------------------------------------------------------
 
 
-@njit(**JIT)
-def _inflate(
-    logodds: NDArray[np.int8], threshold: int, radius_cells: float, out: BoolArray
-) -> int:  # pragma: no cover - compiled
-    """``out`` = cells within ``radius_cells`` (strictly) of an occupied cell's centre.
-
-    Returns the number of occupied cells. ``out`` is overwritten.
-    """
-    h, w = logodds.shape
-    out[:, :] = False
-    r2 = radius_cells * radius_cells
-    ri = int(np.ceil(radius_cells)) if radius_cells > 0.0 else 0
-    half = np.empty(2 * ri + 1, dtype=np.int64)  # half-width of each row of the disk
+def _disk(radius_cells: float) -> IntArray:
+    """Half-widths of the rows of the inflation disk: ``half[k + ri]`` is the largest
+    ``dx >= 0`` with ``dx**2 + k**2 < radius_cells**2`` (-1: none), ``ri = len // 2``;
+    the centre cell is always in (an occupied cell blocks itself)."""
+    r = float(radius_cells)
+    ri = math.ceil(r) if r > 0.0 else 0
+    half = np.full(2 * ri + 1, -1, dtype=np.int64)
     for k in range(-ri, ri + 1):
-        m = -1
-        for dx in range(0, ri + 1):
-            if float(dx * dx + k * k) < r2:
-                m = dx
-        half[k + ri] = m
-    n_occ = 0
+        for dx in range(ri + 1):
+            if float(dx * dx + k * k) < r * r:
+                half[k + ri] = dx
+    half[ri] = max(half[ri], 0)
+    return half
+
+
+@njit(**JIT)
+def _stamp(
+    near: NDArray[np.int16], x: int, y: int, half: IntArray, ri: int, v: int
+) -> None:  # pragma: no cover - compiled
+    """Add ``v`` to ``near`` over the inflation disk around cell (x, y) (clipped)."""
+    h, w = near.shape
+    for k in range(-ri, ri + 1):
+        m = half[k + ri]
+        yy = y + k
+        if m < 0 or yy < 0 or yy >= h:
+            continue
+        for xx in range(max(x - m, 0), min(x + m, w - 1) + 1):
+            near[yy, xx] += v
+
+
+@njit(**JIT)
+def _recount(
+    logodds: NDArray[np.int8], threshold: int, half: IntArray, ri: int, near: NDArray[np.int16]
+) -> None:  # pragma: no cover - compiled
+    """``near[c]`` = number of occupied cells whose disk covers c (from scratch)."""
+    h, w = logodds.shape
+    near[:, :] = 0
     for iy in range(h):
         for ix in range(w):
             if logodds[iy, ix] >= threshold:
-                n_occ += 1
-                out[iy, ix] = True
-                for k in range(-ri, ri + 1):
-                    m = half[k + ri]
-                    y = iy + k
-                    if m < 0 or y < 0 or y >= h:
-                        continue
-                    x0 = max(ix - m, 0)
-                    x1 = min(ix + m, w - 1)
-                    for x in range(x0, x1 + 1):
-                        out[y, x] = True
-    return n_occ
-
-
-@njit(**JIT)
-def _blocked_near(
-    logodds: NDArray[np.int8], threshold: int, radius_cells: float, ix: int, iy: int
-) -> bool:  # pragma: no cover - compiled
-    """Whether cell (ix, iy) is blocked in the inflated map (the same rule as _inflate)."""
-    h, w = logodds.shape
-    if 0 <= ix < w and 0 <= iy < h and logodds[iy, ix] >= threshold:
-        return True
-    r2 = radius_cells * radius_cells
-    ri = int(np.ceil(radius_cells)) if radius_cells > 0.0 else 0
-    for k in range(max(-ri, -iy), min(ri, h - 1 - iy) + 1):
-        y = iy + k
-        for dx in range(max(-ri, -ix), min(ri, w - 1 - ix) + 1):
-            if float(dx * dx + k * k) < r2 and logodds[y, ix + dx] >= threshold:
-                return True
-    return False
+                _stamp(near, ix, iy, half, ri, 1)
 
 
 def inflate(logodds: ArrayLike, threshold: int, radius_cells: float) -> BoolArray:
@@ -363,15 +355,19 @@ def inflate(logodds: ArrayLike, threshold: int, radius_cells: float) -> BoolArra
     logodds : (H, W) int8 log-odds
     threshold : occupied when ``>= threshold``
     radius_cells : blocked when an occupied cell's centre is nearer than this [cells]
+        (an occupied cell always blocks itself)
 
     Returns
     -------
     (H, W) bool
     """
-    lo = np.ascontiguousarray(logodds, dtype=np.int8)
-    out = np.empty(lo.shape, dtype=np.bool_)
-    _inflate(lo, int(threshold), float(radius_cells), out)
-    return out
+    lo = np.require(logodds, np.int8, ["C", "W"])
+    if lo.ndim != 2:
+        raise ValueError(f"logodds must be 2-D, got shape {lo.shape}")
+    half = _disk(radius_cells)
+    near = np.empty(lo.shape, dtype=np.int16)
+    _recount(lo, int(threshold), half, len(half) // 2, near)
+    return near > 0
 
 
 # -- A* --------------------------------------------------------------------------------------
@@ -573,7 +569,7 @@ def astar(
     path : (K, 2) int64 cells ``(ix, iy)`` from start to the path's end
     expansions : cells expanded
     """
-    b = np.ascontiguousarray(blocked, dtype=np.bool_)
+    b = np.require(blocked, np.bool_, ["C", "W"])
     h, w = b.shape
     sx, sy = (int(v) for v in start)
     gx, gy = (int(v) for v in goal)
@@ -603,17 +599,33 @@ def astar(
 
 @njit(**JIT)
 def _add(
-    grid: NDArray[np.int8], i: int, x: int, y: int, v: int, lo: int, hi: int
-) -> None:  # pragma: no cover
-    s = int(grid[i, y, x]) + v
-    grid[i, y, x] = min(max(s, lo), hi)
+    grid: NDArray[np.int8],
+    near: NDArray[np.int16],
+    x: int,
+    y: int,
+    v: int,
+    lo: int,
+    hi: int,
+    threshold: int,
+    half: IntArray,
+    ri: int,
+) -> None:  # pragma: no cover - compiled
+    """Add v to a cell's log-odds, clamped; keep ``near`` in step when it crosses the threshold."""
+    old = int(grid[y, x])
+    new = min(max(old + v, lo), hi)
+    grid[y, x] = new
+    if (old >= threshold) != (new >= threshold):
+        _stamp(near, x, y, half, ri, 1 if new >= threshold else -1)
 
 
 @njit(**JIT)
 def _recentre(
     grid: NDArray[np.int8], origin: IntArray, i: int, cx: int, cy: int, scratch: NDArray[np.int8]
 ) -> None:  # pragma: no cover - compiled
-    """Shift robot i's window by whole cells so that cell (cx, cy) becomes the centre."""
+    """Shift robot i's window by whole cells so that cell (cx, cy) becomes the centre.
+
+    (The caller recounts the inflation, which the cells that left the window affected.)
+    """
     _, h, w = grid.shape
     sx = cx - w // 2
     sy = cy - h // 2
@@ -627,8 +639,10 @@ def _recentre(
 
 
 @njit(**JIT)
-def _bresenham(grid, i, x0, y0, x1, y1, v, lo, hi) -> None:  # pragma: no cover - compiled
-    _, h, w = grid.shape
+def _bresenham(
+    grid, near, x0, y0, x1, y1, v, lo, hi, threshold, half, ri
+) -> None:  # pragma: no cover - compiled
+    h, w = grid.shape
     dx = abs(x1 - x0)
     dy = -abs(y1 - y0)
     sx = 1 if x0 < x1 else -1
@@ -636,7 +650,7 @@ def _bresenham(grid, i, x0, y0, x1, y1, v, lo, hi) -> None:  # pragma: no cover 
     err = dx + dy
     while True:
         if 0 <= x0 < w and 0 <= y0 < h:
-            _add(grid, i, x0, y0, v, lo, hi)
+            _add(grid, near, x0, y0, v, lo, hi, threshold, half, ri)
         if x0 == x1 and y0 == y1:
             break
         e2 = 2 * err
@@ -672,6 +686,10 @@ def _update_kernel(
     l_max: int,
     free_stop: float,
     scroll_margin: int,
+    threshold: int,
+    near: NDArray[np.int16],
+    half: IntArray,
+    ri: IntArray,
     scratch: NDArray[np.int8],
 ) -> None:  # pragma: no cover - compiled
     """Update every active robot's map from its readings (the module's docstring)."""
@@ -695,6 +713,11 @@ def _update_kernel(
             or iy > h - 1 - scroll_margin
         ):
             _recentre(grid, origin, i, ix, iy, scratch)
+            _recount(grid[i], threshold, half[i], ri[i], near[i])
+        lo = grid[i]
+        nr = near[i]
+        hw = half[i]
+        rr = ri[i]
         ox = origin[i, 0]
         oy = origin[i, 1]
         s, c = fm.sincos(heading[i])
@@ -714,7 +737,7 @@ def _update_kernel(
             y0 = int(np.floor((cy + r * uy[k]) / cell_size)) - oy
             x1 = int(np.floor((cx + far * ux[k]) / cell_size)) - ox
             y1 = int(np.floor((cy + far * uy[k]) / cell_size)) - oy
-            _bresenham(grid, i, x0, y0, x1, y1, l_free, l_min, l_max)
+            _bresenham(lo, nr, x0, y0, x1, y1, l_free, l_min, l_max, threshold, hw, rr)
         # then the echoes
         for k in range(nb):
             d = readings[i, k]
@@ -737,26 +760,37 @@ def _update_kernel(
             x1 = int(np.floor((cx + dist * ex) / cell_size)) - ox
             y1 = int(np.floor((cy + dist * ey) / cell_size)) - oy
             if 0 <= x1 < w and 0 <= y1 < h:
-                _add(grid, i, x1, y1, l_occ, l_min, l_max)
+                _add(lo, nr, x1, y1, l_occ, l_min, l_max, threshold, hw, rr)
 
 
 # -- the planning kernel ---------------------------------------------------------------------
 
 
 @njit(**JIT)
+def _check(n: int, robots: IntArray, a: FloatArray, b: FloatArray) -> None:  # pragma: no cover
+    """Robot indices in range and finite points, or raise (checked here: cheaper than numpy)."""
+    for k in range(robots.shape[0]):
+        if robots[k] < 0 or robots[k] >= n:
+            raise IndexError("robot index out of range")
+        if not (
+            np.isfinite(a[k, 0])
+            and np.isfinite(a[k, 1])
+            and np.isfinite(b[k, 0])
+            and np.isfinite(b[k, 1])
+        ):
+            raise ValueError("points must be finite")
+
+
+@njit(**JIT)
 def _plan_kernel(
-    grid: NDArray[np.int8],
+    near: NDArray[np.int16],
     origin: IntArray,
     robots: IntArray,
     start: FloatArray,
     goal: FloatArray,
-    radius: FloatArray,
     cell_size: float,
-    threshold: int,
-    margin: float,
     lookahead: float,
     max_expansions: int,
-    blocked: BoolArray,
     gcost: FloatArray,
     seen: IntArray,
     closed: IntArray,
@@ -773,12 +807,13 @@ def _plan_kernel(
     expansions: IntArray,
 ) -> None:  # pragma: no cover - compiled
     """Plan for each robot of ``robots`` (the module's docstring); writes the outputs."""
-    _, h, w = grid.shape
+    _, h, w = near.shape
+    _check(near.shape[0], robots, start, goal)
     for k in range(robots.shape[0]):
         i = robots[k]
         ox = float(origin[i, 0])
         oy = float(origin[i, 1])
-        _inflate(grid[i], threshold, (radius[k] + margin) / cell_size, blocked)
+        blocked = near[i]
         # start and goal in cell units
         px = start[k, 0] / cell_size - ox
         py = start[k, 1] / cell_size - oy
@@ -863,19 +898,17 @@ def _plan_kernel(
 
 @njit(**JIT)
 def _path_free_kernel(
-    grid: NDArray[np.int8],
+    near: NDArray[np.int16],
     origin: IntArray,
     robots: IntArray,
     a: FloatArray,
     b: FloatArray,
-    radius: FloatArray,
     cell_size: float,
-    threshold: int,
-    margin: float,
     cover: IntArray,
     out: BoolArray,
 ) -> None:  # pragma: no cover - compiled
-    _, h, w = grid.shape
+    _, h, w = near.shape
+    _check(near.shape[0], robots, a, b)
     for k in range(robots.shape[0]):
         i = robots[k]
         ox = float(origin[i, 0])
@@ -884,10 +917,9 @@ def _path_free_kernel(
             a[k, 0] / cell_size - ox, a[k, 1] / cell_size - oy,
             b[k, 0] / cell_size - ox, b[k, 1] / cell_size - oy, h, w, cover,
         )  # fmt: skip
-        rc = (radius[k] + margin) / cell_size
         free = True
         for j in range(n):
-            if _blocked_near(grid[i], threshold, rc, cover[j] % w, cover[j] // w):
+            if near[i, cover[j] // w, cover[j] % w] > 0:
                 free = False
                 break
         out[k] = free
@@ -911,14 +943,20 @@ _BEAR_SIN = np.ascontiguousarray(fm.np_sin(SENSOR_BEARINGS_RAD))
 
 
 def _points(x: ArrayLike, k: int, name: str) -> FloatArray:
-    p = np.ascontiguousarray(x, dtype=np.float64)
+    """A fresh C-contiguous, writable (K, 2) float64 copy (one numba signature)."""
+    p = np.array(x, dtype=np.float64)
     if p.shape != (k, 2):
         raise ValueError(f"{name} must have shape ({k}, 2), got {p.shape}")
     return p
 
 
-def _vector(x: ArrayLike, k: int, name: str) -> FloatArray:
-    v = np.ascontiguousarray(np.broadcast_to(np.asarray(x, dtype=np.float64), (k,)))
+def _vector(x: ArrayLike, k: int, name: str, dtype: type = np.float64) -> NDArray[Any]:
+    """A fresh C-contiguous, writable (K,) copy; a scalar is repeated."""
+    v = np.array(x, dtype=dtype)
+    if v.ndim == 0:
+        return np.full(k, v, dtype=dtype)
+    if v.shape != (k,):
+        raise ValueError(f"{name} must have shape ({k},), got {v.shape}")
     return v
 
 
@@ -935,23 +973,26 @@ class OccupancyMap:
     Attributes
     ----------
     logodds : (N, H, W) int8, ``logodds[i, iy, ix]``; H = W = ``params.cells``
+    near : (N, H, W) int16, how many occupied cells block each cell (the inflation,
+        kept up to date by :meth:`update`); a cell is blocked when ``near > 0``
     origin : (N, 2) int64, the window's cell ``(0, 0)`` is world cell ``origin[i]``: its
         lower-left corner is at ``origin[i] * cell_size`` [units, odometry frame]
+    inflation : (N,) ``radius + params.margin`` [units], set by :meth:`reset`
 
     Examples
     --------
     >>> import numpy as np
     >>> m = OccupancyMap(1)
-    >>> m.reset(np.array([[0.0, 0.0]]))
+    >>> m.reset(np.array([[0.0, 0.0]]), np.array([4.0]))
     >>> readings = np.full((1, 16), 30.0); readings[0, 0] = 6.0   # a body 10 ahead
     >>> m.update(np.array([[0.0, 0.0]]), np.array([0.0]), np.array([4.0]), readings, 30.0)
     >>> grid, corner, size = m.occupied(0)
     >>> np.argwhere(grid).tolist(), corner, size      # cell (ix=64+10, iy=64) of the echo
     ([[64, 74]], (-64.0, -64.0), 1.0)
-    >>> m.path_free([0], [[0.0, 0.0]], [[20.0, 0.0]], [4.0]).tolist()
+    >>> m.path_free([0], [[0.0, 0.0]], [[20.0, 0.0]]).tolist()
     [False]
-    >>> res = m.plan([0], [[0.0, 0.0]], [[20.0, 0.0]], [4.0])
-    >>> bool(res.ok[0]), bool(m.path_free([0], [[0.0, 0.0]], res.subgoal, [4.0])[0])
+    >>> res = m.plan([0], [[0.0, 0.0]], [[20.0, 0.0]])
+    >>> bool(res.ok[0]), bool(m.path_free([0], [[0.0, 0.0]], res.subgoal)[0])
     (True, True)
     """
 
@@ -965,7 +1006,11 @@ class OccupancyMap:
         self.n_robots = int(n_robots)
         c = p.cells
         self.logodds = np.zeros((n_robots, c, c), dtype=np.int8)
+        self.near = np.zeros((n_robots, c, c), dtype=np.int16)
         self.origin = np.zeros((n_robots, 2), dtype=np.int64)
+        self.inflation = np.zeros(n_robots)
+        self._half = np.zeros((n_robots, 1), dtype=np.int64)
+        self._ri = np.zeros(n_robots, dtype=np.int64)
         beta = float(np.radians(beam_half_angle))
         self._beta_cos = float(fm.cos(beta))
         self._beta_sin = float(fm.sin(beta))
@@ -973,7 +1018,6 @@ class OccupancyMap:
         cap = 8 * min(p.max_expansions, n) + 1
         # scratch shared by all robots (the kernels treat the robots one after the other)
         self._scroll = np.zeros((c, c), dtype=np.int8)
-        self._blocked = np.zeros((c, c), dtype=np.bool_)
         self._gcost = np.zeros(n)
         self._seen = np.zeros(n, dtype=np.int64)
         self._closed = np.zeros(n, dtype=np.int64)
@@ -987,22 +1031,42 @@ class OccupancyMap:
 
     @property
     def nbytes(self) -> int:
-        """Bytes held in arrays: ``N (cells**2 + 16)`` for the maps plus the shared scratch."""
+        """Bytes held in arrays: per robot ``3 cells**2 + 24 + 8 (2 ceil(R) + 2)``
+        (``R`` the inflation in cells), plus the scratch shared by all robots."""
         return sum(v.nbytes for v in vars(self).values() if isinstance(v, np.ndarray))
 
-    def reset(self, start_centres: ArrayLike) -> None:
+    def reset(self, start_centres: ArrayLike, radius: ArrayLike) -> None:
         """Forget everything; centre robot i's window on ``start_centres[i]``.
 
         Parameters
         ----------
         start_centres : (N, 2) body centres [units, odometry frame]
+        radius : (N,) body radii [units]; the maps are inflated by ``radius +
+            params.margin`` (fixed until the next reset)
         """
-        s = _points(start_centres, self.n_robots, "start_centres")
-        if not np.isfinite(s).all():
-            raise ValueError("start_centres must be finite")
-        half = self.params.cells // 2
+        n = self.n_robots
+        s = _points(start_centres, n, "start_centres")
+        r = _vector(radius, n, "radius")
+        if not (np.isfinite(s).all() and np.isfinite(r).all()):
+            raise ValueError("start_centres and radius must be finite")
+        p = self.params
+        self.inflation = r + p.margin
+        disks = [_disk(x / p.cell_size) for x in self.inflation]
+        width = max((len(d) for d in disks), default=1)
+        self._half = np.full((n, width), -1, dtype=np.int64)
+        for i, d in enumerate(disks):  # centred in a row of the common width
+            off = (width - len(d)) // 2
+            self._half[i, off : off + len(d)] = d
+        self._ri = np.full(n, width // 2, dtype=np.int64)
         self.logodds[:] = 0
-        self.origin[:] = np.floor(s / self.params.cell_size).astype(np.int64) - half
+        self.near[:] = 0
+        self.origin[:] = np.floor(s / p.cell_size).astype(np.int64) - p.cells // 2
+
+    def recount(self) -> None:
+        """Recompute the inflation counts ``near`` from ``logodds`` (after editing it by hand)."""
+        t = self.params.occ_threshold
+        for i in range(self.n_robots):
+            _recount(self.logodds[i], t, self._half[i], int(self._ri[i]), self.near[i])
 
     def update(
         self,
@@ -1020,7 +1084,7 @@ class OccupancyMap:
         ----------
         centre : (N, 2) estimated body centres [units, odometry frame]
         heading : (N,) estimated headings [rad, odometry frame]
-        radius : (N,) body radii [units]
+        radius : (N,) body radii [units] (where the beams start)
         readings : (N, 16) [units, from the surface]; ``>= rho`` = no echo; NaN = ignored
         rho : sensing range [units]
         skip : (N, 16) bool, optional: these echoes mark nothing occupied (their free
@@ -1032,25 +1096,24 @@ class OccupancyMap:
         c = _points(centre, n, "centre")
         th = _vector(heading, n, "heading")
         r = _vector(radius, n, "radius")
-        rd = np.ascontiguousarray(readings, dtype=np.float64)
+        rd = np.array(readings, dtype=np.float64)
         if rd.shape != (n, N_SENSORS):
             raise ValueError(f"readings must have shape ({n}, {N_SENSORS}), got {rd.shape}")
         sk = (
             np.zeros((n, N_SENSORS), dtype=np.bool_)
             if skip is None
-            else np.ascontiguousarray(skip, dtype=np.bool_)
+            else np.array(skip, dtype=np.bool_)
         )
         if sk.shape != (n, N_SENSORS):
             raise ValueError(f"skip must have shape ({n}, {N_SENSORS}), got {sk.shape}")
         act = (
-            np.ones(n, dtype=np.bool_)
-            if active is None
-            else np.ascontiguousarray(np.broadcast_to(np.asarray(active, dtype=np.bool_), (n,)))
+            np.ones(n, dtype=np.bool_) if active is None else _vector(active, n, "active", np.bool_)
         )
         _update_kernel(
             self.logodds, self.origin, c, th, r, rd, float(rho), sk, act, _BEAR_COS, _BEAR_SIN,
             _LEFT, _RIGHT, self._beta_cos, self._beta_sin, float(p.cell_size), p.l_free,
-            p.l_occ, p.l_min, p.l_max, float(p.free_stop), p.scroll_margin, self._scroll,
+            p.l_occ, p.l_min, p.l_max, float(p.free_stop), p.scroll_margin, p.occ_threshold,
+            self.near, self._half, self._ri, self._scroll,
         )  # fmt: skip
 
     def occupied(self, i: int) -> tuple[BoolArray, tuple[float, float], float]:
@@ -1066,51 +1129,43 @@ class OccupancyMap:
         grid = self.logodds[i] >= self.params.occ_threshold
         return grid, (float(self.origin[i, 0] * s), float(self.origin[i, 1] * s)), s
 
+    def blocked(self, i: int) -> BoolArray:
+        """Robot i's inflated map, (H, W) bool, ``[iy, ix]`` (the cells the planner avoids)."""
+        return self.near[i] > 0
+
     def _robots(self, robots: ArrayLike) -> IntArray:
         idx = np.asarray(robots)
         if idx.dtype == np.bool_:
             if idx.shape != (self.n_robots,):
                 raise ValueError(f"a robot mask must have shape ({self.n_robots},)")
             idx = np.flatnonzero(idx)
-        idx = np.ascontiguousarray(idx.reshape(-1), dtype=np.int64)
-        if idx.size and (idx.min() < 0 or idx.max() >= self.n_robots):
-            raise ValueError(f"robot indices must be in [0, {self.n_robots})")
-        return idx
+        # (the kernels check the range: IndexError)
+        return np.array(idx, dtype=np.int64).reshape(-1)
 
-    def path_free(
-        self, robots: ArrayLike, a: ArrayLike, b: ArrayLike, radius: ArrayLike
-    ) -> BoolArray:
+    def path_free(self, robots: ArrayLike, a: ArrayLike, b: ArrayLike) -> BoolArray:
         """Whether the segment a-b is clear of the inflated occupied cells of each robot's map.
 
         Parameters
         ----------
         robots : (K,) robot indices, or an (N,) bool mask (then K = its count)
         a, b : (K, 2) end points [units, odometry frame], row k for robot ``robots[k]``
-        radius : (K,) body radii [units]; the inflation is ``radius + params.margin``
 
         Returns
         -------
         (K,) bool
             True when no cell the segment meets (:func:`line_of_sight`) is blocked in
-            the inflated map (the planner's rule), cells outside the window being free.
+            the inflated map (:meth:`blocked`), cells outside the window being free.
         """
         idx = self._robots(robots)
         k = idx.shape[0]
-        pa, pb = _points(a, k, "a"), _points(b, k, "b")
-        r = _vector(radius, k, "radius")
-        if not (np.isfinite(pa).all() and np.isfinite(pb).all()):
-            raise ValueError("a and b must be finite")
+        pa, pb = _points(a, k, "a"), _points(b, k, "b")  # (the kernel checks: finite)
         out = np.zeros(k, dtype=np.bool_)
-        p = self.params
         _path_free_kernel(
-            self.logodds, self.origin, idx, pa, pb, r, float(p.cell_size), p.occ_threshold,
-            float(p.margin), self._cover, out,
-        )  # fmt: skip
+            self.near, self.origin, idx, pa, pb, float(self.params.cell_size), self._cover, out
+        )
         return out
 
-    def plan(
-        self, robots: ArrayLike, start: ArrayLike, goal: ArrayLike, radius: ArrayLike
-    ) -> PlanResult:
+    def plan(self, robots: ArrayLike, start: ArrayLike, goal: ArrayLike) -> PlanResult:
         """A* on each robot's inflated map from ``start`` toward ``goal``, and a sub-goal.
 
         Parameters
@@ -1118,7 +1173,6 @@ class OccupancyMap:
         robots : (K,) robot indices, or an (N,) bool mask (then K = its count)
         start : (K, 2) the robots' body centres [units, odometry frame]
         goal : (K, 2) goals [units, odometry frame]
-        radius : (K,) body radii [units]; the inflation is ``radius + params.margin``
 
         Returns
         -------
@@ -1128,20 +1182,17 @@ class OccupancyMap:
         """
         idx = self._robots(robots)
         k = idx.shape[0]
-        s, g = _points(start, k, "start"), _points(goal, k, "goal")
-        r = _vector(radius, k, "radius")
-        if not (np.isfinite(s).all() and np.isfinite(g).all() and np.isfinite(r).all()):
-            raise ValueError("start, goal and radius must be finite")
+        s, g = _points(start, k, "start"), _points(goal, k, "goal")  # (kernel: finite)
         p = self.params
         sub = np.zeros((k, 2))
         status = np.zeros(k, dtype=np.int64)
         cost = np.zeros(k)
         exp = np.zeros(k, dtype=np.int64)
         _plan_kernel(
-            self.logodds, self.origin, idx, s, g, r, float(p.cell_size), p.occ_threshold,
-            float(p.margin), float(p.lookahead), int(p.max_expansions), self._blocked,
-            self._gcost, self._seen, self._closed, self._parent, self._hf, self._hg, self._hn,
-            self._path, self._cover, self._sid, sub, status, cost, exp,
+            self.near, self.origin, idx, s, g, float(p.cell_size), float(p.lookahead),
+            int(p.max_expansions), self._gcost, self._seen, self._closed, self._parent,
+            self._hf, self._hg, self._hn, self._path, self._cover, self._sid, sub, status,
+            cost, exp,
         )  # fmt: skip
         st = status.astype(np.int8)
         return PlanResult(sub, st == PLAN_OK, st, cost, exp)
