@@ -952,7 +952,7 @@ def _points(x: ArrayLike, k: int, name: str) -> FloatArray:
 
 def _vector(x: ArrayLike, k: int, name: str, dtype: type = np.float64) -> NDArray[Any]:
     """A fresh C-contiguous, writable (K,) copy; a scalar is repeated."""
-    v = np.array(x, dtype=dtype)
+    v: NDArray[Any] = np.array(x, dtype=dtype)
     if v.ndim == 0:
         return np.full(k, v, dtype=dtype)
     if v.shape != (k,):
