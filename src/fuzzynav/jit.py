@@ -171,8 +171,8 @@ KERNELS: dict[str, Kernel] = {
         Kernel(
             "fuzzynav.mapping",
             "_plan_kernel",
-            "H3, I2, I1, F2, F2, f8, f8, i8, F1, I1, I1, I1, F1, F1, I1, I1, I1, I1, F2, I1, F1,"
-            " I1",
+            "H3, I2, I1, F2, F2, f8, f8, i8, F1, I1, I1, I1, I1, F1, F1, I1, I1, I1, I1, F2, I1,"
+            " F1, I1",
             5.0,
         ),
         Kernel(

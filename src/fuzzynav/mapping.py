@@ -383,52 +383,42 @@ def _octile(x: int, y: int, gx: int, gy: int) -> float:  # pragma: no cover - co
 
 
 @njit(**JIT)
-def _heap_less(f: FloatArray, g: FloatArray, a: int, b: int) -> bool:  # pragma: no cover
+def _heap_less(hf: FloatArray, hg: FloatArray, a: int, b: int) -> bool:  # pragma: no cover
     # smaller f first; on ties the larger g (deeper, nearer the goal)
-    return f[a] < f[b] or (f[a] == f[b] and g[a] > g[b])
+    return hf[a] < hf[b] or (hf[a] == hf[b] and hg[a] > hg[b])
 
 
 @njit(**JIT)
-def _heap_push(hf, hg, hn, size, f, g, node):  # pragma: no cover - compiled
-    i = size
-    hf[i] = f
-    hg[i] = g
-    hn[i] = node
+def _heap_swap(hf, hg, hn, pos, a, b):  # pragma: no cover - compiled
+    hf[a], hf[b] = hf[b], hf[a]
+    hg[a], hg[b] = hg[b], hg[a]
+    hn[a], hn[b] = hn[b], hn[a]
+    pos[hn[a]] = a
+    pos[hn[b]] = b
+
+
+@njit(**JIT)
+def _sift_up(hf, hg, hn, pos, i):  # pragma: no cover - compiled
     while i > 0:
         p = (i - 1) // 2
-        if _heap_less(hf, hg, i, p):
-            hf[i], hf[p] = hf[p], hf[i]
-            hg[i], hg[p] = hg[p], hg[i]
-            hn[i], hn[p] = hn[p], hn[i]
-            i = p
-        else:
+        if not _heap_less(hf, hg, i, p):
             break
-    return size + 1
+        _heap_swap(hf, hg, hn, pos, i, p)
+        i = p
 
 
 @njit(**JIT)
-def _heap_pop(hf, hg, hn, size):  # pragma: no cover - compiled
-    """Removes the top; returns the new size (the top is read by the caller before)."""
-    size -= 1
-    hf[0] = hf[size]
-    hg[0] = hg[size]
-    hn[0] = hn[size]
-    i = 0
+def _sift_down(hf, hg, hn, pos, i, size):  # pragma: no cover - compiled
     while True:
-        lc = 2 * i + 1
-        if lc >= size:
+        c = 2 * i + 1
+        if c >= size:
             break
-        c = lc
-        if lc + 1 < size and _heap_less(hf, hg, lc + 1, lc):
-            c = lc + 1
-        if _heap_less(hf, hg, c, i):
-            hf[i], hf[c] = hf[c], hf[i]
-            hg[i], hg[c] = hg[c], hg[i]
-            hn[i], hn[c] = hn[c], hn[i]
-            i = c
-        else:
+        if c + 1 < size and _heap_less(hf, hg, c + 1, c):
+            c += 1
+        if not _heap_less(hf, hg, c, i):
             break
-    return size
+        _heap_swap(hf, hg, hn, pos, i, c)
+        i = c
 
 
 @njit(**JIT)
@@ -444,38 +434,46 @@ def _search(
     seen: IntArray,
     closed: IntArray,
     parent: IntArray,
+    pos: IntArray,
     hf: FloatArray,
     hg: FloatArray,
     hn: IntArray,
 ) -> tuple[int, int, int]:  # pragma: no cover - compiled
     """A* from (sx, sy) to (gx, gy) on the free cells of ``blocked`` (both assumed free).
 
-    ``seen[c] == sid``: ``gcost[c]`` and ``parent[c]`` are this search's; ``closed[c] ==
-    sid``: expanded. Returns ``(status, end cell, expansions)``: the goal cell with
-    PLAN_OK, else the expanded cell of smallest (octile distance to the goal, cost).
+    ``seen[c] == sid``: ``gcost[c]``, ``parent[c]`` and (while open) ``pos[c]``, its place
+    in the heap, are this search's; ``closed[c] == sid``: expanded. The open set is a
+    binary heap with decrease-key (``hf``, ``hg``, ``hn``: f, g and cell of each entry;
+    each cell at most once, so ``H W`` entries suffice). Returns ``(status, end cell,
+    expansions)``: the goal cell with PLAN_OK, else the expanded cell of smallest
+    (octile distance to the goal, cost).
     """
     h, w = blocked.shape
-    cap = hf.shape[0]
     start = sy * w + sx
     goal = gy * w + gx
     gcost[start] = 0.0
     parent[start] = -1
     seen[start] = sid
-    size = _heap_push(hf, hg, hn, 0, _octile(sx, sy, gx, gy), 0.0, start)
+    hf[0] = _octile(sx, sy, gx, gy)
+    hg[0] = 0.0
+    hn[0] = start
+    pos[start] = 0
+    size = 1
     best = start
-    best_h = _octile(sx, sy, gx, gy)
+    best_h = hf[0]
     best_g = 0.0
     expansions = 0
     while size > 0:
-        g0 = hg[0]
         node = hn[0]
-        size = _heap_pop(hf, hg, hn, size)
-        if closed[node] == sid or g0 > gcost[node]:
-            continue  # stale entry
         if node == goal:
             return PLAN_OK, node, expansions
         if expansions >= max_expansions:
             return PLAN_BUDGET, best, expansions
+        g0 = hg[0]
+        size -= 1
+        if size > 0:
+            _heap_swap(hf, hg, hn, pos, 0, size)
+            _sift_down(hf, hg, hn, pos, 0, size)
         closed[node] = sid
         expansions += 1
         x = node % w
@@ -504,12 +502,23 @@ def _search(
             if closed[nb] == sid:
                 continue
             ng = g0 + step
-            if seen[nb] != sid or ng < gcost[nb]:
+            if seen[nb] != sid:
                 seen[nb] = sid
                 gcost[nb] = ng
                 parent[nb] = node
-                if size < cap:
-                    size = _heap_push(hf, hg, hn, size, ng + _octile(nx, ny, gx, gy), ng, nb)
+                hf[size] = ng + _octile(nx, ny, gx, gy)
+                hg[size] = ng
+                hn[size] = nb
+                pos[nb] = size
+                _sift_up(hf, hg, hn, pos, size)
+                size += 1
+            elif ng < gcost[nb]:
+                gcost[nb] = ng
+                parent[nb] = node
+                i = pos[nb]
+                hf[i] = ng + _octile(nx, ny, gx, gy)
+                hg[i] = ng
+                _sift_up(hf, hg, hn, pos, i)
     return PLAN_UNREACHABLE, best, expansions
 
 
@@ -577,15 +586,15 @@ def astar(
         if not (0 <= x < w and 0 <= y < h) or b[y, x]:
             raise ValueError(f"{what} {(x, y)} is outside the grid or blocked")
     n = h * w
-    cap = 8 * min(max_expansions, n) + 1
     gcost = np.empty(n)
     seen = np.zeros(n, dtype=np.int64)
     closed = np.zeros(n, dtype=np.int64)
     parent = np.empty(n, dtype=np.int64)
-    hf, hg, hn = np.empty(cap), np.empty(cap), np.empty(cap, dtype=np.int64)
+    pos = np.empty(n, dtype=np.int64)
+    hf, hg, hn = np.empty(n), np.empty(n), np.empty(n, dtype=np.int64)
     status, end, exp = _search(
         b, sx, sy, gx, gy, int(min(max_expansions, 1 << 62)), 1, gcost, seen, closed, parent,
-        hf, hg, hn,
+        pos, hf, hg, hn,
     )  # fmt: skip
     cells = [end]
     while parent[cells[-1]] >= 0:
@@ -795,6 +804,7 @@ def _plan_kernel(
     seen: IntArray,
     closed: IntArray,
     parent: IntArray,
+    pos: IntArray,
     hf: FloatArray,
     hg: FloatArray,
     hn: IntArray,
@@ -845,7 +855,7 @@ def _plan_kernel(
         sid[0] += 1
         st, end, ne = _search(
             blocked, sx, sy, gx, gy, max_expansions, sid[0], gcost, seen, closed, parent,
-            hf, hg, hn,
+            pos, hf, hg, hn,
         )  # fmt: skip
         status[k] = st
         cost[k] = gcost[end] * cell_size
@@ -1015,16 +1025,16 @@ class OccupancyMap:
         self._beta_cos = float(fm.cos(beta))
         self._beta_sin = float(fm.sin(beta))
         n = c * c
-        cap = 8 * min(p.max_expansions, n) + 1
         # scratch shared by all robots (the kernels treat the robots one after the other)
         self._scroll = np.zeros((c, c), dtype=np.int8)
         self._gcost = np.zeros(n)
         self._seen = np.zeros(n, dtype=np.int64)
         self._closed = np.zeros(n, dtype=np.int64)
         self._parent = np.zeros(n, dtype=np.int64)
-        self._hf = np.zeros(cap)
-        self._hg = np.zeros(cap)
-        self._hn = np.zeros(cap, dtype=np.int64)
+        self._pos = np.zeros(n, dtype=np.int64)
+        self._hf = np.zeros(n)
+        self._hg = np.zeros(n)
+        self._hn = np.zeros(n, dtype=np.int64)
         self._path = np.zeros(n, dtype=np.int64)
         self._cover = np.zeros(_cover_capacity(c, c), dtype=np.int64)
         self._sid = np.zeros(1, dtype=np.int64)
@@ -1191,8 +1201,8 @@ class OccupancyMap:
         _plan_kernel(
             self.near, self.origin, idx, s, g, float(p.cell_size), float(p.lookahead),
             int(p.max_expansions), self._gcost, self._seen, self._closed, self._parent,
-            self._hf, self._hg, self._hn, self._path, self._cover, self._sid, sub, status,
-            cost, exp,
+            self._pos, self._hf, self._hg, self._hn, self._path, self._cover, self._sid, sub,
+            status, cost, exp,
         )  # fmt: skip
         st = status.astype(np.int8)
         return PlanResult(sub, st == PLAN_OK, st, cost, exp)
