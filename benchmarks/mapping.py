@@ -17,6 +17,7 @@ numba's cache) before timing.
 Usage::
 
     python benchmarks/mapping.py [--robots 8] [--seeds 1000,1001] [--plan-every 10]
+        [--cells 128] [--cell-size 1.0] [--max-expansions 8192]
 """
 
 from __future__ import annotations
@@ -91,8 +92,16 @@ def main() -> None:
     ap.add_argument("--robots", type=int, default=8)
     ap.add_argument("--seeds", default="1000,1001")
     ap.add_argument("--plan-every", type=int, default=10)
+    ap.add_argument("--cells", type=int, default=MapParams().cells)
+    ap.add_argument("--cell-size", type=float, default=MapParams().cell_size)
+    ap.add_argument("--max-expansions", type=int, default=MapParams().max_expansions)
     args = ap.parse_args()
-    params = MapParams()
+    params = MapParams(
+        cells=args.cells,
+        cell_size=args.cell_size,
+        max_expansions=args.max_expansions,
+        scroll_margin=min(MapParams().scroll_margin, (args.cells - 1) // 2),
+    )
     print(
         f"MapParams: {params.cells} x {params.cells} cells of {params.cell_size} units, "
         f"max_expansions {params.max_expansions}; N = {args.robots} robots"

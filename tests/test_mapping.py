@@ -485,6 +485,11 @@ def test_memory_does_not_grow_with_the_run():
     short, long = after(20), after(3000)
     assert short == long
     assert short[0] == sum(np.prod(s) * d.itemsize for s, d in short[1].values())
+    # the bound stated in the module's docstring: per robot and shared
+    c = MapParams().cells
+    per_robot, shared = 3 * c * c + 32 + 8 * (2 * 4 + 1), 73 * c * c + 8 * (6 * c + 17)
+    assert short[0] == 3 * per_robot + shared
+    assert (per_robot, shared) == (49_256, 1_202_312)
 
 
 @pytest.mark.parametrize("seed", [0, 1])
@@ -516,6 +521,39 @@ def test_the_inflation_kept_by_update_equals_a_recount_after_scrolls(seed):
                 assert m.near[i].min() >= 0
     assert len(origins) > 5
     assert (m.logodds >= p.occ_threshold).sum() > 20
+
+
+def test_all_robots_at_once_equals_one_at_a_time():
+    # shared scratch and search stamps must not leak from one robot (or call) to the next
+    rng = np.random.default_rng(5)
+    n = 4
+    radius = np.array([4.0, 3.0, 4.0, 2.0])
+    together, alone = OccupancyMap(n), OccupancyMap(n)
+    start = rng.uniform(0, 50, (n, 2))
+    together.reset(start, radius)
+    alone.reset(start, radius)
+    centre = start.copy()
+    for t in range(120):
+        centre += rng.normal(0.0, 0.8, (n, 2))
+        heading = rng.uniform(-3, 3, n)
+        readings = np.where(rng.random((n, 16)) < 0.5, rng.uniform(0, 30, (n, 16)), 30.0)
+        together.update(centre, heading, radius, readings, 30.0)
+        for i in range(n):
+            alone.update(centre, heading, radius, readings, 30.0, active=np.arange(n) == i)
+        if t % 20 == 19:
+            goal = centre + rng.uniform(-60, 60, (n, 2))
+            both = together.plan(np.arange(n), centre, goal)
+            for i in (2, 0, 3, 1):
+                one = alone.plan([i], centre[i : i + 1], goal[i : i + 1])
+                np.testing.assert_array_equal(one.subgoal[0], both.subgoal[i])
+                assert one.status[0] == both.status[i] and one.cost[0] == both.cost[i]
+            np.testing.assert_array_equal(
+                together.path_free(np.arange(n), centre, goal),
+                [alone.path_free([i], centre[i : i + 1], goal[i : i + 1])[0] for i in range(n)],
+            )
+    np.testing.assert_array_equal(together.logodds, alone.logodds)
+    np.testing.assert_array_equal(together.near, alone.near)
+    np.testing.assert_array_equal(together.origin, alone.origin)
 
 
 def test_bad_inputs_are_refused():

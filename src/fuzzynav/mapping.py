@@ -23,8 +23,8 @@ So memory never grows: **per robot, ``3 cells**2`` bytes (log-odds, int8, and th
 inflation counts ``near``, int16) plus ``32 + 8 (2 ceil(R) + 1)`` bytes (origin,
 inflation radius ``R`` in cells and its disk): 49,256 bytes with the defaults (128 x
 128 cells, inflation 4 units)**. The planner's scratch arrays are shared by all robots:
-``41 cells**2 + 24 (8 min(max_expansions, cells**2) + 1)`` bytes, 2.24 MB with the
-defaults (:attr:`OccupancyMap.nbytes` counts both). With ``scroll_margin * cell_size
+``73 cells**2 + 8 (6 cells + 17)`` bytes, 1.20 MB with the defaults
+(:attr:`OccupancyMap.nbytes` counts both; tests/test_mapping.py checks these numbers). With ``scroll_margin * cell_size
 >= radius + rho + cell_size`` no beam ever reaches outside the window (the defaults:
 40 units >= 4 + 30 + 1); otherwise the cells beyond the window are simply not updated.
 
