@@ -29,6 +29,7 @@ from fuzzynav.controllers.baselines import (
     make_decision,
     unicycle_to_command,
 )
+from fuzzynav.io import load_config
 from fuzzynav.mapping import (
     PLAN_BUDGET,
     PLAN_OK,
@@ -601,3 +602,17 @@ def test_planning_on_the_map_leads_out_of_the_pocket():
     assert traj.outcome() == "1 arrived", traj.events
     assert ctrl.plans > 0
     assert np.nanmin(traj.clearance) > 0
+
+
+def test_out_of_the_pocket_with_noisy_sensors_and_encoders():
+    # sensor noise 0.5 units, encoder noise 2 %: the map still leads out, around the U, to
+    # the target of the odometry; the truth ends within the drift of it (here 1.8 units,
+    # more than the goal tolerance: that is the localisation's business, not the map's)
+    cfg = load_config("noisy")
+    ctrl = MapDriver(cfg, MapParams(margin=1.5), mode="plan")
+    traj = run(Scenario(name="pocket", time_limit=80.0, **POCKET), cfg, controller=ctrl, seed=1)
+    assert not [e for e in traj.events if e.kind == "collision"]
+    assert np.nanmin(traj.clearance) > 0
+    final = traj.pose[-1, 0, :2]
+    assert np.hypot(*(final - POCKET["robots"][0]["target"])) < 3.0
+    assert np.hypot(*(traj.odom[-1, 0, :2] - POCKET["robots"][0]["target"])) < 1.5

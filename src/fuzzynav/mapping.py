@@ -24,9 +24,10 @@ inflation counts ``near``, int16) plus ``32 + 8 (2 ceil(R) + 1)`` bytes (origin,
 inflation radius ``R`` in cells and its disk): 49,256 bytes with the defaults (128 x
 128 cells, inflation 4 units)**. The planner's scratch arrays are shared by all robots:
 ``73 cells**2 + 8 (6 cells + 17)`` bytes, 1.20 MB with the defaults
-(:attr:`OccupancyMap.nbytes` counts both; tests/test_mapping.py checks these numbers). With ``scroll_margin * cell_size
->= radius + rho + cell_size`` no beam ever reaches outside the window (the defaults:
-40 units >= 4 + 30 + 1); otherwise the cells beyond the window are simply not updated.
+(:attr:`OccupancyMap.nbytes` counts both; tests/test_mapping.py checks these numbers).
+With ``scroll_margin * cell_size >= radius + rho + cell_size`` no beam ever reaches
+outside the window (the defaults: 40 units >= 4 + 30 + 1); otherwise the cells beyond
+the window are simply not updated.
 
 Updating from the readings (:meth:`OccupancyMap.update`)
 -------------------------------------------------------
@@ -38,8 +39,9 @@ an echo) one is at exactly ``r + d``, somewhere on the cone's arc.
 
 - *Free*: the cells of the beam's axis, from the cell of the surface point
   ``c + r u_k`` to the cell of ``c + (r + d - free_stop) u_k``, by integer Bresenham
-  stepping between the two cells, get ``l_free`` (a decrement). ``d`` is ``min(d, rho)``
-  (no echo: the cone is free up to ``rho``). The ray stops ``free_stop`` [units] short
+  stepping between the two cells (so the cells are within about one cell of the axis),
+  get ``l_free`` (a decrement). ``d`` is ``min(d, rho)`` (no echo: the cone is free up
+  to ``rho``). The ray stops ``free_stop`` [units] short
   of the echo (by default 1.5, more than a cell's diagonal), so the echo's cell and the
   cells of a thin wall behind it are never freed by this beam (nor anything behind it).
 - *Occupied*: on an echo, unless ``skip[i, k]`` (echoes of tracked moving bodies), one
@@ -72,7 +74,8 @@ between are free: no corner cutting) with the octile heuristic, which is consist
 the path is a shortest one. Then:
 
 - start and goal cells are those of the given points; a goal outside the window is
-  replaced by the window's cell nearest to it (its coordinates clamped to the window);
+  replaced by the window's cell nearest to it (its coordinates clamped to the window;
+  the same for a start outside it, which :meth:`~OccupancyMap.update` never leaves);
 - a blocked start or goal cell is replaced by the free cell nearest to it (Euclidean
   distance between cell centres; ties: lowest row, then lowest column);
 - the search expands at most ``max_expansions`` cells. When the budget runs out
@@ -85,7 +88,9 @@ the path is a shortest one. Then:
   start cell was blocked); path points are cell centres, and the goal itself when its
   cell is the path's end and was not replaced. If no path point but the start is in
   sight, the path's second point. When start and goal cells coincide, the sub-goal is
-  the goal (its replacement cell's centre if it was replaced).
+  the goal (its replacement cell's centre if it was replaced);
+- when every cell of the window is blocked, the status is :data:`PLAN_NO_FREE_CELL`
+  and the sub-goal is the goal.
 
 Line of sight
 -------------
@@ -94,6 +99,16 @@ cell whose closed square ``[ix, ix + 1] x [iy, iy + 1]`` the segment touches, ev
 corner (a "closed supercover"), found column by column; the comparisons are widened by
 ``1e-9`` cells so that rounding never drops a cell (a cell within 1e-9 of the segment
 may be included). Cells outside the window are unknown, hence free.
+
+Cost
+----
+Measured by ``benchmarks/mapping.py`` (8 robots replaying the readings of ``fuzzy`` runs
+on ``random`` family scenarios, seeds 1000 and 1001, 2-core VM under load), per robot:
+:meth:`~OccupancyMap.update` 5-11 us median, :meth:`~OccupancyMap.path_free` 1-2 us,
+:meth:`~OccupancyMap.plan` 20-60 us median in an open field and 150-230 us at density
+0.16 (a few hundred expansions; up to about 1 ms when the budget of 8192 runs out).
+So check :meth:`~OccupancyMap.path_free` every tick and plan only when the straight line
+is blocked, and not every tick; 64 x 64 cells of 2 units cost about a quarter.
 
 Reproducibility: integer log-odds, Bresenham in integers, directions from
 :mod:`fuzzynav.fpmath` only, a fixed order everywhere: the same bits on every machine.
