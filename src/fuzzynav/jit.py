@@ -115,8 +115,9 @@ class Kernel:
         return tuple(out)
 
 
-#: Every kernel a simulation calls from Python, by name. (The functions they call are
-#: compiled with them.) ``seconds``: see :class:`Kernel`.
+#: Every kernel a simulation calls from Python, by name, and the occupancy map's (for a
+#: controller that maps; :func:`kernels_for` lists those of a run). (The functions they
+#: call are compiled with them.) ``seconds``: see :class:`Kernel`.
 KERNELS: dict[str, Kernel] = {
     k.name: k
     for k in (
