@@ -557,6 +557,20 @@ def test_all_robots_at_once_equals_one_at_a_time():
     np.testing.assert_array_equal(together.origin, alone.origin)
 
 
+def test_skipped_echoes_mark_nothing_occupied_but_still_free_their_ray():
+    readings = np.full((2, 16), 30.0)
+    readings[:, 0] = 12.0  # a body 16 ahead of both robots
+    skip = np.zeros((2, 16), dtype=bool)
+    skip[1, 0] = True  # robot 1's tracker says it is a moving body
+    m = OccupancyMap(2)
+    m.reset(np.zeros((2, 2)), [4.0, 4.0])
+    m.update(np.zeros((2, 2)), np.zeros(2), [4.0, 4.0], readings, 30.0, skip=skip)
+    assert world_cells(m, 0, m.logodds[0] >= 4).tolist() == [[16, 0]]
+    assert not (m.logodds[1] > 0).any()
+    np.testing.assert_array_equal(m.logodds[0] < 0, m.logodds[1] < 0)
+    assert m.logodds[1, 64, 64 + 4 : 64 + 15].max() < 0  # the ray from 4 to 16 - 1.5
+
+
 def test_bad_inputs_are_refused():
     m = OccupancyMap(2)
     m.reset(np.zeros((2, 2)), [4.0, 4.0])
