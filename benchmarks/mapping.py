@@ -11,13 +11,14 @@ run's robots, tick after tick (the body centre from the logged odometry):
   timed; per robot = time / N. The maps then hold what the robots had seen so far.
 
 Reported: median and 95th percentile over the calls, and for ``plan`` the median and
-largest number of cells expanded per robot. The kernels are compiled (or loaded from
-numba's cache) before timing.
+largest number of cells expanded per robot, and the share of plans that reached the goal's
+cell, ran out of budget or found it unreachable on the inflated map. The kernels are
+compiled (or loaded from numba's cache) before timing.
 
 Usage::
 
     python benchmarks/mapping.py [--robots 8] [--seeds 1000,1001] [--plan-every 10]
-        [--cells 128] [--cell-size 1.0] [--max-expansions 8192]
+        [--cells 128] [--cell-size 1.0] [--max-expansions 8192] [--margin 0.0]
 """
 
 from __future__ import annotations
@@ -56,7 +57,7 @@ def measure(density: float, seed: int, n: int, plan_every: int, params: MapParam
     m.path_free(np.arange(n), centre0, target)
     m.plan(np.arange(n), centre0, target)
     m.reset(centre0, radius)
-    upd, free, plan, expanded = [], [], [], []
+    upd, free, plan, expanded, statuses = [], [], [], [], []
     for t in range(traj.readings.shape[0]):
         odom = np.ascontiguousarray(traj.odom[t])
         centre = body_center(odom, cfg.robot.axle_offset)
@@ -75,6 +76,7 @@ def measure(density: float, seed: int, n: int, plan_every: int, params: MapParam
             t4 = time.perf_counter()
             plan.append((t4 - t3) / n * 1e6)
             expanded += res.expansions.tolist()
+            statuses += res.status.tolist()
     occupied = int((m.logodds >= params.occ_threshold).sum())
     return {
         "scenario": scenario.name,
@@ -84,6 +86,7 @@ def measure(density: float, seed: int, n: int, plan_every: int, params: MapParam
         "plan": (statistics.median(plan), _percentile(plan, 95)),
         "expansions": (statistics.median(expanded), max(expanded)),
         "occupied": occupied / n,
+        "status": [statuses.count(k) / len(statuses) for k in range(4)],
     }
 
 
@@ -95,22 +98,26 @@ def main() -> None:
     ap.add_argument("--cells", type=int, default=MapParams().cells)
     ap.add_argument("--cell-size", type=float, default=MapParams().cell_size)
     ap.add_argument("--max-expansions", type=int, default=MapParams().max_expansions)
+    ap.add_argument("--margin", type=float, default=MapParams().margin)
     args = ap.parse_args()
     params = MapParams(
         cells=args.cells,
         cell_size=args.cell_size,
         max_expansions=args.max_expansions,
+        margin=args.margin,
         scroll_margin=min(MapParams().scroll_margin, (args.cells - 1) // 2),
     )
     print(
         f"MapParams: {params.cells} x {params.cells} cells of {params.cell_size} units, "
-        f"max_expansions {params.max_expansions}; N = {args.robots} robots"
+        f"max_expansions {params.max_expansions}, margin {params.margin}; "
+        f"N = {args.robots} robots"
     )
     print(
         "| scenario | ticks | update us/robot (median, p95) | path_free | plan "
-        "| expansions/robot (median, max) | occupied cells/robot at the end |"
+        "| expansions/robot (median, max) | occupied cells/robot at the end "
+        "| plans ok / budget / unreachable |"
     )
-    print("|---|---|---|---|---|---|---|")
+    print("|---|---|---|---|---|---|---|---|")
     for density in (0.0, 0.16):
         for seed in (int(s) for s in args.seeds.split(",")):
             r = measure(density, seed, args.robots, args.plan_every, params)
@@ -119,7 +126,8 @@ def main() -> None:
                 f"| {r['update'][0]:.2f}, {r['update'][1]:.2f} "
                 f"| {r['path_free'][0]:.2f}, {r['path_free'][1]:.2f} "
                 f"| {r['plan'][0]:.1f}, {r['plan'][1]:.1f} "
-                f"| {r['expansions'][0]:.0f}, {r['expansions'][1]} | {r['occupied']:.0f} |"
+                f"| {r['expansions'][0]:.0f}, {r['expansions'][1]} | {r['occupied']:.0f} "
+                f"| {' / '.join(f'{100 * x:.0f}%' for x in r['status'][:3])} |"
             )
 
 
