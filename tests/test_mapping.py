@@ -334,7 +334,6 @@ class MapDriver:
 
     def __init__(self, config: Config, params: MapParams, mode: str = "plan") -> None:
         self.config, self.params, self.mode = config, params, mode
-        self.maps: list[OccupancyMap] = []
         self.origins: list[np.ndarray] = []
         self.plans = 0
 
