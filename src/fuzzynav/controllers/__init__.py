@@ -5,6 +5,7 @@ from __future__ import annotations
 from fuzzynav.controllers import baselines as _baselines  # noqa: F401  (goal, apf, vfh)
 from fuzzynav.controllers import dwa as _dwa  # noqa: F401  (dwa)
 from fuzzynav.controllers import paper as _paper  # noqa: F401  (registers "fuzzy")
+from fuzzynav.controllers import plus as _plus  # noqa: F401  (fuzzy-plus and its ablations)
 from fuzzynav.controllers.base import (
     Controller,
     Decision,

@@ -1,0 +1,560 @@
+"""``fuzzy-plus``: the paper's fuzzy control with tracking, memory and manners (issue 10).
+
+A navigator beside the paper's (``fuzzy``, unchanged), sensing only what the paper's
+robot senses: the 16 proximity readings and the wheel encoders (and, optionally, a
+noisy low-rate position fix, ``sensors.position_fix``). Each tick, for every robot:
+
+1. **Localisation** (part ``localisation``): the pose estimate is the odometry, or,
+   when the run gives position fixes, the EKF of :mod:`fuzzynav.localisation`.
+2. **Perception** (part ``tracking``): the readings are segmented into bodies and
+   tracked in the odometry frame (:mod:`fuzzynav.perception`): position, velocity and
+   size of each body, the robot's own motion removed.
+3. **Memory** (part ``mapping``): a log-odds occupancy grid in the odometry frame
+   (:mod:`fuzzynav.mapping`), with the echoes of tracked moving bodies left out; when
+   the straight line to the target is blocked on the map, an A* path gives a sub-goal.
+4. **Decision**: ``M`` candidate headings around the robot. For each, crisp features --
+   the free distance its disk can travel along it (from the 16 sensed points), its
+   deviation from the sub-goal's bearing and, for every tracked moving body, the time
+   to closest approach and the miss distance of the relative motion (part ``cpa``;
+   without it, the radial closing time of eq. 4 and a miss of 0) -- go through three
+   fuzzy controllers, data in YAML like the paper's:
+
+   - Heading-FLC ``(free, deviation) -> preference``;
+   - Risk-FLC ``(t_cpa, miss) -> risk``, the largest over the bodies;
+   - Speed-FLC ``(free ahead, risk) -> speed``.
+
+   The heading with the largest ``preference * (1 - risk)`` (plus a small bonus for
+   keeping the last choice) is followed with a proportional turn.
+5. **Manners** (part ``manners``): a body that would pass on the robot's right needs a
+   larger miss distance (every robot keeps oncoming bodies on its left, as COLREGs rule
+   14 has ships do), and equal scores go to the rightmost heading, so mirror-symmetric
+   encounters are broken the same way by every robot.
+
+Each part is a named option of :class:`PlusParams` that can be switched off; the
+ablation controllers ``fuzzy-plus-no-<part>`` are registered beside ``fuzzy-plus``.
+
+Frames and units: positions in the odometry frame (= world frame at the start)
+[units]; headings [rad] counter-clockwise from +x, except the fuzzy inputs, which are
+in degrees as in the paper's controllers.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, replace
+
+import numpy as np
+from numba import njit
+from numpy.typing import NDArray
+
+from fuzzynav import fpmath as fm
+from fuzzynav.config import Config
+from fuzzynav.controllers.base import Decision, Observation, register_controller
+from fuzzynav.fuzzy import FuzzySystem, compile_system
+from fuzzynav.fuzzy.fast import JIT, infer_rows
+from fuzzynav.kinematics import body_center
+from fuzzynav.sensors import N_SENSORS, SENSOR_BEARINGS_RAD
+from fuzzynav.trajectory import OA, TO
+
+FloatArray = NDArray[np.float64]
+BoolArray = NDArray[np.bool_]
+
+__all__ = ["PARTS", "PlusNavigator", "PlusParams"]
+
+#: The separable parts of fuzzy-plus, each a switch of :class:`PlusParams`.
+PARTS = ("tracking", "cpa", "mapping", "manners", "localisation")
+
+
+@dataclass(frozen=True)
+class PlusParams:
+    """Parameters of :class:`PlusNavigator`.
+
+    Attributes
+    ----------
+    tracking, cpa, mapping, manners, localisation : the parts (module docstring); each
+        True by default. ``localisation`` only acts when the run gives position fixes.
+    candidates : number of candidate headings, evenly spaced round the robot (36: 10 deg)
+    margin : the robot's disk is enlarged by this when the free distance of a heading
+        is computed [units]
+    horizon : the time to closest approach is clamped to [0, horizon] [s]
+    moving_speed : tracked bodies slower than this are static: they are avoided through
+        the readings and the map, not by prediction [units/s]
+    manners_margin : extra miss distance asked of a body that would pass on the
+        robot's right [units]
+    tie_bonus : the rightmost of near-equal headings wins by this score [fraction]
+    keep_bonus : score bonus of the headings next to the last choice [fraction]
+    turn_gain : turn rate = turn_gain * heading error [1/s], at most the wheels' limit
+    turn_in_place : beyond this heading error the robot turns without driving [deg]
+    approach_gain : preferred speed ``min(v_max, approach_gain * distance)`` [1/s]
+    replan_period : with the map, the sub-goal is replanned at least this often [s]
+    subgoal_reached : a sub-goal closer than this is replanned [units]
+    free_min : a heading with less free distance is blocked; it is chosen only when all
+        are, and then the freest [units]
+    brake_time : the robot never drives faster than it would cover the free distance
+        ahead in this time, so it stops before a body it would touch [s]
+    """
+
+    tracking: bool = True
+    cpa: bool = True
+    mapping: bool = True
+    manners: bool = True
+    localisation: bool = True
+    candidates: int = 36
+    margin: float = 1.0
+    horizon: float = 6.0
+    moving_speed: float = 0.6
+    manners_margin: float = 3.0
+    tie_bonus: float = 0.02
+    keep_bonus: float = 0.04
+    turn_gain: float = 2.5
+    turn_in_place: float = 75.0
+    approach_gain: float = 1.0
+    replan_period: float = 1.0
+    subgoal_reached: float = 3.0
+    free_min: float = 0.5
+    brake_time: float = 1.0
+
+    def without(self, part: str) -> PlusParams:
+        """These parameters with ``part`` (one of :data:`PARTS`) switched off."""
+        if part not in PARTS:
+            raise ValueError(f"unknown part {part!r}; parts: {', '.join(PARTS)}")
+        return replace(self, **{part: False})
+
+
+# -- kernels ------------------------------------------------------------------------------
+
+
+@njit(**JIT)
+def _wrap(x: float) -> float:  # pragma: no cover - compiled
+    """``x`` wrapped to [-pi, pi) [rad]."""
+    two_pi = 2.0 * np.pi
+    y = x - two_pi * np.floor((x + np.pi) / two_pi)
+    if y >= np.pi:
+        y -= two_pi
+    return y
+
+
+@njit(**JIT)
+def _features_kernel(
+    centre: FloatArray,
+    heading: FloatArray,
+    radius: FloatArray,
+    readings: FloatArray,
+    goal: FloatArray,
+    target_dist: FloatArray,
+    active: NDArray[np.bool_],
+    cand_cos: FloatArray,
+    cand_sin: FloatArray,
+    beam_cos: FloatArray,
+    beam_sin: FloatArray,
+    track_pos: FloatArray,
+    track_vel: FloatArray,
+    track_r: FloatArray,
+    track_use: NDArray[np.bool_],
+    params: FloatArray,
+    heading_in: FloatArray,
+    risk_in: FloatArray,
+    risk_mask: NDArray[np.bool_],
+    free_out: FloatArray,
+    cand_dir: FloatArray,
+) -> None:  # pragma: no cover - compiled
+    """Crisp inputs of the Heading-FLC and Risk-FLC for every robot and candidate.
+
+    Writes ``heading_in (N*M, 2)`` = (free [units], deviation [deg]),
+    ``risk_in (N*M*K, 2)`` = (t_cpa [s], miss [units]) with ``risk_mask`` True for the
+    pairs to evaluate, ``free_out (N, M)`` [units] and ``cand_dir (N, M, 2)`` (unit
+    vectors, odometry frame).
+    """
+    rho, margin, horizon, use_cpa, manners, manners_margin, v_max, approach = (
+        params[0], params[1], params[2], params[3], params[4], params[5], params[6],
+        params[7],
+    )  # fmt: skip
+    n, m = centre.shape[0], cand_cos.shape[0]
+    k_max = track_pos.shape[1]
+    n_arc = beam_cos.shape[0]  # beams x points across each beam's cone
+    px = np.empty(n_arc)
+    py = np.empty(n_arc)
+    for i in range(n):
+        for row in range(i * m * k_max, (i + 1) * m * k_max):
+            risk_mask[row] = False
+        if not active[i]:
+            for k in range(m):
+                heading_in[i * m + k, 0] = 0.0
+                heading_in[i * m + k, 1] = 180.0
+                free_out[i, k] = 0.0
+                cand_dir[i, k, 0] = 1.0
+                cand_dir[i, k, 1] = 0.0
+            continue
+        cx, cy = centre[i, 0], centre[i, 1]
+        s_th, c_th = fm.sincos(heading[i])
+        r = radius[i]
+        reach = r + margin
+        n_pts = 0
+        for j in range(n_arc):
+            d = readings[i, j % N_SENSORS]
+            if d < rho:
+                bc = c_th * beam_cos[j] - s_th * beam_sin[j]
+                bs = s_th * beam_cos[j] + c_th * beam_sin[j]
+                px[n_pts] = cx + (r + d) * bc
+                py[n_pts] = cy + (r + d) * bs
+                n_pts += 1
+        gx, gy = goal[i, 0] - cx, goal[i, 1] - cy
+        g_dist = fm.hypot(gx, gy)
+        g_bearing = fm.atan2(gy, gx)
+        v_pref = min(v_max, approach * target_dist[i])
+        for k in range(m):
+            ux = c_th * cand_cos[k] - s_th * cand_sin[k]
+            uy = s_th * cand_cos[k] + c_th * cand_sin[k]
+            cand_dir[i, k, 0] = ux
+            cand_dir[i, k, 1] = uy
+            # free distance: the first sensed point the enlarged disk would touch
+            free = rho
+            for j in range(n_pts):
+                ex, ey = px[j] - cx, py[j] - cy
+                along = ex * ux + ey * uy
+                lateral = ex * uy - ey * ux
+                if lateral < 0.0:
+                    lateral = -lateral
+                if lateral < reach and along > 0.0:  # behind or beside: moving away
+                    hit = along - np.sqrt(reach * reach - lateral * lateral)
+                    if hit < 0.0:
+                        hit = 0.0
+                    if hit < free:
+                        free = hit
+            if free >= g_dist:  # clear all the way to the sub-goal
+                free = rho
+            free_out[i, k] = free
+            dev = _wrap(fm.atan2(uy, ux) - g_bearing)
+            heading_in[i * m + k, 0] = free
+            heading_in[i * m + k, 1] = abs(dev) * (180.0 / np.pi)
+            # closest approach of every tracked moving body, driving along u at v_pref
+            for t in range(k_max):
+                if not track_use[i, t]:
+                    continue
+                row = (i * m + k) * k_max + t
+                qx, qy = track_pos[i, t, 0] - cx, track_pos[i, t, 1] - cy
+                wx = track_vel[i, t, 0] - v_pref * ux
+                wy = track_vel[i, t, 1] - v_pref * uy
+                w2 = wx * wx + wy * wy
+                gap0 = fm.hypot(qx, qy) - r - track_r[i, t]
+                if use_cpa > 0.0:
+                    t_star = 0.0 if w2 < 1e-12 else -(qx * wx + qy * wy) / w2
+                    if t_star < 0.0:
+                        t_star = 0.0
+                    if t_star > horizon:
+                        t_star = horizon
+                    dx, dy = qx + wx * t_star, qy + wy * t_star
+                    miss = fm.hypot(dx, dy) - r - track_r[i, t]
+                    if manners > 0.0 and t_star > 0.0 and ux * dy - uy * dx < 0.0:
+                        miss -= manners_margin  # it would pass on our right
+                else:
+                    # eq. 4's view: the radial closing speed only, no miss distance
+                    dist = fm.hypot(qx, qy)
+                    closing = 0.0 if dist <= 0.0 else -(qx * wx + qy * wy) / dist
+                    t_star = horizon if closing <= 1e-9 else gap0 / closing
+                    if t_star < 0.0:
+                        t_star = 0.0
+                    if t_star > horizon:
+                        t_star = horizon
+                    miss = 0.0 if closing > 1e-9 else gap0
+                if miss < 0.0:
+                    miss = 0.0
+                risk_in[row, 0] = t_star
+                risk_in[row, 1] = miss
+                risk_mask[row] = t_star < horizon and miss < 12.0
+
+
+@njit(**JIT)
+def _choose_kernel(
+    active: NDArray[np.bool_],
+    preference: FloatArray,
+    risk: FloatArray,
+    risk_mask: NDArray[np.bool_],
+    free: FloatArray,
+    cand_angle: FloatArray,
+    prev_choice: NDArray[np.int64],
+    params: FloatArray,
+    choice: NDArray[np.int64],
+    speed_in: FloatArray,
+    chosen_risk: FloatArray,
+) -> None:  # pragma: no cover - compiled
+    """The best candidate of every robot; the Speed-FLC's inputs (free ahead, risk)."""
+    keep_bonus, tie_bonus, manners, free_min = params[0], params[1], params[2], params[3]
+    n, m = free.shape
+    k_max = risk.shape[0] // max(1, n * m)
+    ahead = m // 2  # candidate angles run from -180 deg: index m/2 is straight ahead
+    for i in range(n):
+        if not active[i]:
+            choice[i] = ahead
+            speed_in[i, 0] = 0.0
+            speed_in[i, 1] = 1.0
+            chosen_risk[i] = 0.0
+            continue
+        best, best_score, best_risk = ahead, -1e300, 0.0
+        for k in range(m):
+            worst = 0.0
+            base = (i * m + k) * k_max
+            for t in range(k_max):
+                if risk_mask[base + t] and risk[base + t, 0] > worst:
+                    worst = risk[base + t, 0]
+            if free[i, k] >= free_min:
+                score = preference[i * m + k, 0] * (1.0 - worst)
+            else:  # blocked: only if every heading is, then the freest
+                score = -2.0 + free[i, k]
+            if prev_choice[i] >= 0:
+                diff = abs(k - prev_choice[i])
+                if diff > m // 2:
+                    diff = m - diff
+                if diff <= 1:
+                    score += keep_bonus
+            if manners > 0.0:
+                # rightmost wins near-ties: a bonus falling with the angle to the left
+                score += tie_bonus * (1.0 - (cand_angle[k] + np.pi) / (2.0 * np.pi))
+            if score > best_score:
+                best, best_score, best_risk = k, score, worst
+        choice[i] = best
+        chosen_risk[i] = best_risk
+        speed_in[i, 0] = free[i, ahead]
+        speed_in[i, 1] = best_risk
+
+
+# -- the controller -----------------------------------------------------------------------
+
+
+class PlusNavigator:
+    """``fuzzy-plus`` for all robots at once (module docstring).
+
+    Parameters
+    ----------
+    config : the run's configuration (robot, sensors, goal tolerance)
+    heading_flc, risk_flc, speed_flc : the three fuzzy controllers (``plus_heading``,
+        ``plus_risk``, ``plus_speed``)
+    params : the parts and their parameters
+    """
+
+    def __init__(
+        self,
+        config: Config,
+        heading_flc: FuzzySystem,
+        risk_flc: FuzzySystem,
+        speed_flc: FuzzySystem,
+        params: PlusParams | None = None,
+    ) -> None:
+        self.config = config
+        self.params = params if params is not None else PlusParams()
+        p = self.params
+        self._heading = compile_system(heading_flc).fast
+        self._risk = compile_system(risk_flc).fast
+        self._speed = compile_system(speed_flc).fast
+        m = p.candidates
+        self._cand_angle = -np.pi + (2.0 * np.pi / m) * np.arange(m)
+        self._cand_cos = fm.np_cos(self._cand_angle)
+        self._cand_sin = fm.np_sin(self._cand_angle)
+        # each echo stands for the arc of its cone at the reading's range (the nearest
+        # surface point may be anywhere in the cone): points at the axis and both edges
+        half = np.radians(config.sensors.beam_half_angle)
+        arc = np.concatenate(
+            [SENSOR_BEARINGS_RAD, SENSOR_BEARINGS_RAD - half, SENSOR_BEARINGS_RAD + half]
+        )
+        self._beam_cos = fm.np_cos(arc)
+        self._beam_sin = fm.np_sin(arc)
+        rob = config.robot
+        self._feature_params = np.array(
+            [
+                config.sensors.range,
+                p.margin,
+                p.horizon,
+                float(p.cpa),
+                float(p.manners),
+                p.manners_margin,
+                rob.v_max,
+                p.approach_gain,
+            ]
+        )
+        self._choose_params = np.array([p.keep_bonus, p.tie_bonus, float(p.manners), p.free_min])
+        self.reset(0)
+
+    def reset(self, n_robots: int) -> None:
+        """Forget everything: the next tick is every robot's first."""
+        p = self.params
+        self._n = n_robots
+        self._tick = 0
+        self._prev_choice = np.full(n_robots, -1, dtype=np.int64)
+        self._prev_centre: FloatArray | None = None
+        self._subgoal = np.full((n_robots, 2), np.nan)
+        self._tracker = None
+        self._map = None
+        self._filter = None
+        self._k = 8
+        if p.tracking and n_robots:
+            from fuzzynav.perception import Tracker
+
+            self._tracker = Tracker(n_robots)
+            self._k = self._tracker.params.max_tracks
+        if p.mapping and n_robots:
+            from fuzzynav.mapping import OccupancyMap
+
+            self._map = OccupancyMap(n_robots)
+        m = p.candidates
+        self._heading_in = np.zeros((n_robots * m, 2))
+        self._heading_out = np.zeros((n_robots * m, 1))
+        self._risk_in = np.zeros((n_robots * m * self._k, 2))
+        self._risk_out = np.zeros((n_robots * m * self._k, 1))
+        self._risk_mask = np.zeros(n_robots * m * self._k, dtype=bool)
+        self._free = np.zeros((n_robots, m))
+        self._dir = np.zeros((n_robots, m, 2))
+        self._choice = np.zeros(n_robots, dtype=np.int64)
+        self._speed_in = np.zeros((n_robots, 2))
+        self._speed_out = np.zeros((n_robots, 1))
+        self._chosen_risk = np.zeros(n_robots)
+        self._no_tracks = (
+            np.zeros((n_robots, self._k, 2)),
+            np.zeros((n_robots, self._k, 2)),
+            np.zeros((n_robots, self._k)),
+            np.zeros((n_robots, self._k), dtype=bool),
+        )
+
+    # -- the pieces ----------------------------------------------------------------------
+
+    def _pose(self, obs: Observation) -> FloatArray:
+        """The pose estimate of P_W (N, 3) [units, rad, odometry frame]."""
+        fix = getattr(obs, "fix", None)
+        if not (self.params.localisation and fix is not None):
+            return obs.odom
+        if self._filter is None:
+            from fuzzynav.localisation import PoseFilter
+
+            rob = self.config.robot
+            fix_params = self.config.sensors.position_fix
+            self._filter = PoseFilter(self._n, rob.encoder_noise, fix_params.noise, rob.wheel_base)
+            self._filter.reset(obs.odom)
+        return self._filter.update(obs.odom, fix)
+
+    def _tracks(
+        self, centre: FloatArray, heading: FloatArray, obs: Observation
+    ) -> tuple[FloatArray, FloatArray, FloatArray, BoolArray]:
+        if self._tracker is None:
+            return self._no_tracks
+        tr = self._tracker
+        tr.update(
+            centre, heading, obs.radius, obs.readings, self.config.sensors.range,
+            self.config.dt, obs.active,
+        )  # fmt: skip
+        speed = fm.np_hypot(tr.vel[..., 0], tr.vel[..., 1])
+        use = tr.valid & tr.confirmed & ~tr.structure & (speed >= self.params.moving_speed)
+        return tr.pos, tr.vel, tr.radius, use
+
+    def _goal(
+        self, centre: FloatArray, heading: FloatArray, obs: Observation, moving: BoolArray | None
+    ) -> FloatArray:
+        """The point each robot steers for: its target, or the map's sub-goal."""
+        if self._map is None:
+            return obs.target
+        mp = self._map
+        if self._tick == 0:
+            mp.reset(centre)
+        mp.update(centre, heading, obs.radius, obs.readings, self.config.sensors.range, moving)
+        clear = mp.path_free(centre, obs.target, obs.radius)
+        goal = obs.target.copy()
+        period = max(1, round(self.params.replan_period / self.config.dt))
+        stale = np.isnan(self._subgoal[:, 0])
+        near = ~stale & (
+            fm.np_hypot(self._subgoal[:, 0] - centre[:, 0], self._subgoal[:, 1] - centre[:, 1])
+            < self.params.subgoal_reached
+        )
+        due = (~clear) & obs.active & (stale | near | (self._tick % period == 0))
+        if due.any():
+            idx = np.flatnonzero(due)
+            sub, ok = mp.plan(idx, centre, obs.target, obs.radius)
+            self._subgoal[idx] = np.where(ok[:, None], sub, np.nan)
+        self._subgoal[clear] = np.nan
+        use = ~clear & ~np.isnan(self._subgoal[:, 0])
+        goal[use] = self._subgoal[use]
+        return goal
+
+    def step(self, obs: Observation) -> Decision:
+        """One tick for every robot (see :class:`Observation`)."""
+        p, cfg = self.params, self.config
+        rob = cfg.robot
+        pose = self._pose(obs)
+        centre = body_center(pose, rob.axle_offset)
+        heading = pose[:, 2]
+        pos, vel, rad, use = self._tracks(centre, heading, obs)
+        moving = None
+        if self._tracker is not None:
+            moving = self._tracker.moving_beams(p.moving_speed)
+        goal = self._goal(centre, heading, obs, moving)
+        to_target = obs.target - centre
+        target_dist = fm.np_hypot(to_target[:, 0], to_target[:, 1])
+
+        _features_kernel(
+            centre, heading, obs.radius, obs.readings, goal, target_dist, obs.active,
+            self._cand_cos, self._cand_sin, self._beam_cos, self._beam_sin,
+            pos, vel, rad, use, self._feature_params,
+            self._heading_in, self._risk_in, self._risk_mask, self._free, self._dir,
+        )  # fmt: skip
+        infer_rows(self._heading_in, self._heading.real, self._heading.index,
+                   np.ones(0, dtype=bool), self._heading_out)  # fmt: skip
+        if self._risk_mask.any():
+            infer_rows(self._risk_in, self._risk.real, self._risk.index, self._risk_mask,
+                       self._risk_out)  # fmt: skip
+        _choose_kernel(
+            obs.active, self._heading_out, self._risk_out, self._risk_mask, self._free,
+            self._cand_angle, self._prev_choice, self._choose_params,
+            self._choice, self._speed_in, self._chosen_risk,
+        )  # fmt: skip
+        infer_rows(self._speed_in, self._speed.real, self._speed.index,
+                   np.ones(0, dtype=bool), self._speed_out)  # fmt: skip
+        self._prev_choice = self._choice.copy()
+
+        # follow the chosen heading: turn in proportion, drive when roughly aligned
+        idx = np.arange(self._n)
+        direction = self._dir[idx, self._choice]
+        want = fm.np_arctan2(direction[:, 1], direction[:, 0])
+        err = (want - heading + np.pi) % (2.0 * np.pi) - np.pi
+        v_pref = np.minimum(rob.v_max, p.approach_gain * target_dist)
+        v = np.minimum(v_pref * self._speed_out[:, 0], self._speed_in[:, 0] / p.brake_time)
+        aligned = np.abs(err) <= np.radians(p.turn_in_place)
+        v = np.where(aligned, v * np.maximum(0.0, fm.np_cos(err)), 0.0)
+        omega_max = 2.0 * rob.v_max / rob.wheel_base
+        omega = np.clip(p.turn_gain * err, -omega_max, omega_max)
+        half = 0.5 * omega * rob.wheel_base
+        wheels = np.stack([v - half, v + half], axis=1)
+        peak = np.abs(wheels).max(axis=1, keepdims=True)
+        scale = np.where(peak > rob.v_max, rob.v_max / np.maximum(peak, 1e-300), 1.0)
+        command = np.where(obs.active[:, None], wheels * scale / rob.v_max, 0.0)
+
+        self._tick += 1
+        n = self._n
+        avoiding = self._chosen_risk > 0.0
+        D = target_dist / obs.radius
+        Psi = np.degrees(-err)
+        return Decision(
+            command=command,
+            branch=np.where(avoiding, OA, TO).astype(np.int8),
+            R=np.full(n, np.inf),
+            Phi=np.zeros(n),
+            phi=np.full(n, np.nan),
+            Psi=Psi,
+            D=D,
+            special=np.zeros(n, dtype=np.int8),
+        )
+
+
+def _load(name: str) -> FuzzySystem:
+    from fuzzynav.fuzzy.yaml_io import load_system
+
+    return load_system(name)
+
+
+def _factory(params: PlusParams):  # type: ignore[no-untyped-def]
+    def make(config: Config) -> PlusNavigator:
+        return PlusNavigator(
+            config, _load("plus_heading"), _load("plus_risk"), _load("plus_speed"), params
+        )
+
+    return make
+
+
+register_controller("fuzzy-plus")(_factory(PlusParams()))
+for _part in PARTS:
+    register_controller(f"fuzzy-plus-no-{_part}")(_factory(PlusParams().without(_part)))
