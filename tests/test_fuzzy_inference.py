@@ -98,6 +98,10 @@ def test_phi_memberships_are_periodic(x: float, k: int) -> None:
 # linearly between grid points, which is exact for these piecewise-linear terms; the
 # output universe is sampled finely (4001 points) for skfuzzy's sampled centroid.
 SK_STEP = {"R": 1.0, "Phi": 5.0, "D": 1.0, "Psi": 10.0, "v_L": 0.0005, "v_R": 0.0005}
+# fuzzy-plus's three controllers (plus_heading, plus_risk, plus_speed)
+SK_STEP |= {"free": 1.0, "deviation": 5.0, "t_cpa": 0.5, "miss": 0.5}
+SK_STEP |= {"risk": 0.00025, "preference": 0.00025, "speed": 0.00025}
+PLUS = {name: load_system(name) for name in ("plus_heading", "plus_risk", "plus_speed")}
 
 
 def sk_membership(u: np.ndarray, term: Term, var: Variable) -> np.ndarray:
@@ -152,9 +156,9 @@ def oracle_inputs(system: FuzzySystem, n_grid: int, n_random: int, seed: int) ->
 
 
 @pytest.mark.filterwarnings("ignore:Passing more than 2 positional arguments:DeprecationWarning")
-@pytest.mark.parametrize("name", ["oa_flc", "to_flc"])
+@pytest.mark.parametrize("name", ["oa_flc", "to_flc", *PLUS])
 def test_against_scikit_fuzzy(name: str) -> None:
-    system = PAPER[name]
+    system = (PAPER | PLUS)[name]
     sim = sk_simulation(system)
     x = oracle_inputs(system, n_grid=13, n_random=400, seed=1)
     for i, var in enumerate(system.inputs):
@@ -165,7 +169,8 @@ def test_against_scikit_fuzzy(name: str) -> None:
     assert theirs.shape == ours.shape
     # measured agreement ~2e-7 (skfuzzy samples the output universe); brief: 1e-3
     np.testing.assert_allclose(ours, theirs, atol=1e-5, rtol=0)
-    assert np.ptp(ours[:, 0]) > 1.0  # the comparison covers very different outputs
+    # the comparison covers very different outputs (fuzzy-plus's are in [0, 1])
+    assert np.ptp(ours[:, 0]) > (1.0 if name in PAPER else 0.6)
 
 
 # -- the exact centroid against shapely -----------------------------------------------------
@@ -271,9 +276,9 @@ def test_centroid_batch_and_zero() -> None:
 # -- the rule tables fire as written -------------------------------------------------------
 
 
-@pytest.mark.parametrize("name", ["oa_flc", "to_flc"])
+@pytest.mark.parametrize("name", ["oa_flc", "to_flc", *PLUS])
 def test_every_cell_fires_its_rule(name: str) -> None:
-    system = PAPER[name]
+    system = (PAPER | PLUS)[name]
     rows, cols = system.inputs
     pairs = [(r, c) for r in rows.terms for c in cols.terms]
     x = np.array([(r.peak, c.peak) for r, c in pairs])

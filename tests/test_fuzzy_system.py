@@ -146,7 +146,7 @@ SPEC_TABLES = {
 
 
 def test_builtin_names() -> None:
-    assert builtin_systems() == ["oa_flc", "to_flc"]
+    assert builtin_systems() == ["oa_flc", "plus_heading", "plus_risk", "plus_speed", "to_flc"]
 
 
 @pytest.mark.parametrize("name", ["oa_flc", "to_flc"])

@@ -28,7 +28,7 @@ __all__ = ["builtin_systems", "dump_system", "load_system", "parse_system", "sav
 
 
 def builtin_systems() -> list[str]:
-    """Names of the packaged fuzzy systems (``["oa_flc", "to_flc"]``)."""
+    """Names of the packaged fuzzy systems (the paper's ``oa_flc``, ``to_flc``; ``plus_*``)."""
     root = resources.files("fuzzynav") / "data" / "controllers"
     return sorted(p.name[:-5] for p in root.iterdir() if p.name.endswith(".yaml"))
 
