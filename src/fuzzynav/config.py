@@ -78,8 +78,41 @@ class RobotParams(_Frozen):
         return v
 
 
+class PositionFixParams(_Frozen):
+    """An optional absolute position sensor (a GPS- or beacon-like fix); off by default.
+
+    When ``enabled``, every ``period`` the simulator measures each robot's true axle centre
+    P_W (the point odometry estimates) in the world frame, with independent Gaussian noise
+    of std ``noise`` on each axis, and passes it to the controller as
+    :attr:`fuzzynav.controllers.base.Observation.fix`. A fix arrives on ticks 0, k, 2k, ...
+    with ``k = max(1, round(period / dt))``; the other ticks carry NaN. Its noise is drawn
+    from streams of its own (one per robot), so turning it on changes no other draw.
+    """
+
+    enabled: bool = Field(False, description="pass a position fix to the controller")
+    period: float = Field(
+        1.0,
+        gt=0,
+        description="time between two fixes, rounded to whole ticks (at least one); the "
+        "first is at tick 0 [s]",
+    )
+    noise: float = Field(
+        0.5, ge=0, description="std of the fix's Gaussian error on each world axis [units]"
+    )
+
+    def every(self, dt: float) -> int:
+        """Ticks between two fixes at control period ``dt`` [s]: ``max(1, round(period / dt))``.
+
+        Examples
+        --------
+        >>> PositionFixParams(period=1.0).every(0.1), PositionFixParams(period=0.01).every(0.1)
+        (10, 1)
+        """
+        return max(1, math.floor(self.period / dt + 0.5))
+
+
 class SensorParams(_Frozen):
-    """The 16 proximity sensors (SPEC §3)."""
+    """The 16 proximity sensors (SPEC §3), and the optional position fix."""
 
     range: float = Field(30.0, gt=0, description="rho: sensing range [units]; no echo reads rho")
     beam_half_angle: float = Field(
@@ -89,6 +122,7 @@ class SensorParams(_Frozen):
     dropout: float = Field(
         0.0, ge=0, lt=1, description="probability that a reading returns no echo"
     )
+    position_fix: PositionFixParams = PositionFixParams()
 
 
 class Remedies(_Frozen):

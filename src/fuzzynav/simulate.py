@@ -10,7 +10,9 @@ Each tick of ``dt`` (SPEC §7), for all robots at once:
 
 Randomness: a run builds ``numpy.random.SeedSequence(seed)`` and spawns one child
 per robot, which spawns one stream for its sensors and one for its encoders, so
-adding a robot does not shift the other robots' streams.
+adding a robot does not shift the other robots' streams. The optional position fix
+(``config.sensors.position_fix``) draws from a third stream of each robot's child
+(:func:`_fix_streams`), which leaves the first two as they were.
 """
 
 from __future__ import annotations
@@ -19,6 +21,7 @@ import time as _time
 from collections.abc import Callable
 
 import numpy as np
+from numpy.typing import NDArray
 
 from fuzzynav import fpmath as fm
 from fuzzynav.config import Config
@@ -30,6 +33,8 @@ from fuzzynav.sensors import _RANGE_MARGIN, N_SENSORS, SENSOR_BEARINGS_RAD, read
 from fuzzynav.spatial import check_bodies, noiseless_readings
 from fuzzynav.trajectory import ARRIVED, COLLIDED, Event, Trajectory
 from fuzzynav.world import Layout, WorldState
+
+FloatArray = NDArray[np.float64]
 
 _NO_ERROR = np.zeros((0, 2))
 
@@ -43,6 +48,33 @@ def _streams(seed: int, n: int) -> tuple[list[np.random.Generator], list[np.rand
     sensors = [np.random.default_rng(p[0]) for p in pairs]
     encoders = [np.random.default_rng(p[1]) for p in pairs]
     return sensors, encoders
+
+
+def _fix_streams(seed: int, n: int) -> list[np.random.Generator]:
+    """One stream per robot for the position fix's noise.
+
+    Robot i's stream is the third child of its ``SeedSequence`` (spawn key ``(i, 2)``),
+    after the sensor and encoder streams of :func:`_streams` (keys ``(i, 0)``, ``(i, 1)``);
+    building it does not change those.
+    """
+    return [np.random.default_rng(np.random.SeedSequence(seed, spawn_key=(i, 2))) for i in range(n)]
+
+
+def position_fix(pose: FloatArray, rngs: list[np.random.Generator], noise: float) -> FloatArray:
+    """One fix of every robot: the true axle centre plus Gaussian noise.
+
+    Parameters
+    ----------
+    pose : (N, 3) true poses of P_W [x, y units; theta rad, world frame]
+    rngs : N generators (:func:`_fix_streams`); each draws two uniforms per call
+    noise : std of the error on each axis [units]
+
+    Returns
+    -------
+    (N, 2) measured positions of P_W [units, world frame]
+    """
+    u = np.array([g.random(2) for g in rngs]).reshape(len(rngs), 2)
+    return pose[:, :2] + noise * fm.box_muller(u)
 
 
 #: Most ticks one run may have, and most bytes its log may take: beyond, a run would not
@@ -122,6 +154,11 @@ def run(
         _streams(seed, n) if noisy_sensors or rob.encoder_noise > 0 else ([], [])
     )
 
+    fix_params = cfg.sensors.position_fix
+    fix_every = fix_params.every(dt) if fix_params.enabled else 0
+    fix_rngs = _fix_streams(seed, n) if fix_params.enabled else []
+    no_fix = np.full((n, 2), np.nan)
+
     start = np.array(
         [[*r.start, r.initial_heading_rad] for r in scenario.robots], dtype=float
     ).reshape(n, 3)
@@ -195,6 +232,13 @@ def run(
         truth = None
         if needs_truth:
             truth = _truth(layout, centers, prev_centers, state.moving, prev_moving, dt)
+        fix = None
+        if fix_every:
+            fix = (
+                position_fix(state.pose, fix_rngs, fix_params.noise)
+                if k % fix_every == 0
+                else no_fix
+            )
         t0 = _time.perf_counter()
         decision = ctrl.step(
             Observation(
@@ -204,6 +248,7 @@ def run(
                 radius=layout.robot_radius,
                 active=active,
                 truth=truth,
+                fix=fix,
             )
         )
         controller_seconds += _time.perf_counter() - t0

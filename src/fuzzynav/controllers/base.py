@@ -58,6 +58,11 @@ class Observation:
     radius : (N,) body radii [units]
     active : (N,) bool; False for robots that arrived or collided (their command is ignored)
     truth : privileged ground truth, only for controllers with ``needs_truth = True``
+    fix : (N, 2) position fix of P_W [units, world frame], or None when the configuration
+        has no fix (``sensors.position_fix.enabled`` false). Rows are NaN on ticks without
+        a fix; a fix is the true P_W plus Gaussian noise of std
+        ``sensors.position_fix.noise`` per axis, every ``sensors.position_fix.period``
+        seconds from tick 0 (:class:`fuzzynav.config.PositionFixParams`)
     """
 
     readings: FloatArray
@@ -66,6 +71,7 @@ class Observation:
     radius: FloatArray
     active: NDArray[np.bool_]
     truth: Truth | None = None
+    fix: FloatArray | None = None
 
 
 @dataclass(frozen=True)
