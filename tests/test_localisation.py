@@ -444,3 +444,41 @@ def test_the_filter_is_consistent_on_real_runs(noisy_fix_runs):
     print(f"NEES over all ticks: mean of robots' means {per_robot.mean():.3f}, s.e. {se:.3f}")
     assert abs(per_robot.mean() - 3.0) < 3.3 * se
     assert se < 0.2  # the test has power: a covariance 30 % too large or small fails
+
+
+# -- the edges: the CLI and the bench take noisy-fix ------------------------------------------
+
+
+def test_cli_runs_noisy_fix_and_writes_the_fix_into_the_run_config(tmp_path):
+    from fuzzynav.cli import main
+    from fuzzynav.runlog import load_run
+
+    out = tmp_path / "run"
+    status = main(
+        ["run", "paper-no-obstacles", "--config", "noisy-fix", "-o", str(out), "--no-figures"]
+    )
+    assert status in (0, 1)  # 1: a robot missed its target (the odometry drifts)
+    saved = load_config(out / "config.yaml")
+    assert saved.sensors.position_fix == PositionFixParams(enabled=True, period=1.0, noise=0.5)
+    logged = load_run(out)
+    direct = run(load_scenario("paper-no-obstacles"), load_config("noisy-fix"))
+    assert logged.pose.tobytes() == direct.pose.tobytes()
+
+
+def test_bench_runs_a_suite_on_noisy_fix():
+    from fuzzynav.bench.runner import run_task
+    from fuzzynav.bench.suite import expand, suite_from_dict
+
+    s = suite_from_dict(
+        {
+            "name": "fix",
+            "config": "noisy-fix",
+            "seeds": [1],
+            "planners": ["fuzzy"],
+            "families": [{"family": "circle", "grid": {"n": [3]}}],
+        }
+    )
+    (task,) = expand(s)
+    assert task.config.sensors.position_fix.enabled
+    res = run_task(task)
+    assert res.status == "ok" and res.run["error"] is None and res.run["config"] == "noisy-fix"

@@ -565,7 +565,8 @@ def build_parser() -> argparse.ArgumentParser:
     r.add_argument(
         "--config",
         default="default",
-        help="built-in config (default, paper-literal, noisy) or YAML path (default: %(default)s)",
+        help="built-in config (default, paper-literal, noisy, noisy-fix) or YAML path "
+        "(default: %(default)s)",
     )
     r.add_argument(
         "--controller",

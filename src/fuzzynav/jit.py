@@ -164,6 +164,8 @@ KERNELS: dict[str, Kernel] = {
         Kernel("fuzzynav.fpmath", "sin", "f8", 0.3),
         # and the Gaussian noise of sensors and encoders
         Kernel("fuzzynav.fpmath", "_box_muller", "F1, F1", 0.5),
+        # the pose filter (fuzzynav.localisation), for controllers that use it
+        Kernel("fuzzynav.localisation", "filter_step", "F2, F3, F2, F2, F2, f8, f8, f8", 2.0),
     )
 }
 
