@@ -160,6 +160,9 @@ _SIM_PATH = [
     "world.py",
     "simulate.py",
     "families.py",
+    "mapping.py",
+    "localisation.py",
+    "perception.py",
     "controllers",
     "fuzzy",
 ]
