@@ -125,7 +125,7 @@ _FORBIDDEN_GENERATOR = (
 ).split()
 
 
-@pytest.mark.parametrize("config", ["default", "noisy"])
+@pytest.mark.parametrize("config", ["default", "noisy", "noisy-fix"])
 def test_a_run_calls_no_cpu_dependent_math(config, monkeypatch):
     from fuzzynav.io import load_config, load_scenario
     from fuzzynav.simulate import run

@@ -60,7 +60,7 @@ class Observation:
     truth : privileged ground truth, only for controllers with ``needs_truth = True``
     fix : (N, 2) position fix of P_W [units, world frame], or None when the configuration
         has no fix (``sensors.position_fix.enabled`` false). Rows are NaN on ticks without
-        a fix; a fix is the true P_W plus Gaussian noise of std
+        a fix (inactive robots get fixes too); a fix is the true P_W plus Gaussian noise of std
         ``sensors.position_fix.noise`` per axis, every ``sensors.position_fix.period``
         seconds from tick 0 (:class:`fuzzynav.config.PositionFixParams`)
     """
