@@ -132,6 +132,17 @@ def test_straight_line_covariance_has_its_closed_form(heading, step):
             np.testing.assert_allclose(f.covariance[0], want, rtol=1e-8, atol=1e-12 * want.max())
 
 
+def test_update_before_reset_and_a_fix_of_the_wrong_shape_are_refused():
+    f = PoseFilter(2, encoder_noise=SIGMA, fix_noise=0.5, wheel_base=L)
+    with pytest.raises(RuntimeError, match="reset"):
+        f.update(np.zeros((2, 3)))
+    f.reset(np.zeros((2, 3)))
+    with pytest.raises(ValueError, match=r"fix must have shape \(2, 2\)"):
+        f.update(np.zeros((2, 3)), np.zeros((3, 2)))
+    with pytest.raises(ValueError, match="wheel_base > 0"):
+        PoseFilter(2, encoder_noise=SIGMA, fix_noise=0.5, wheel_base=0.0)
+
+
 # -- an independent matrix-form EKF ----------------------------------------------------------
 
 

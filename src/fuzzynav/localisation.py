@@ -256,6 +256,7 @@ class PoseFilter:
         self._pose = np.zeros((self.n, 3))
         self._cov = np.zeros((self.n, 3, 3))
         self._prev = np.zeros((self.n, 3))
+        self._started = False
 
     @classmethod
     def from_config(cls, n: int, config: Config) -> PoseFilter:
@@ -274,6 +275,7 @@ class PoseFilter:
         odometry frame is the world frame at the start, so the start is known exactly).
         """
         start = np.array(start_odom, dtype=np.float64).reshape(self.n, 3)
+        self._started = True
         self._pose = start.copy()
         self._prev = start.copy()
         if covariance is None:
@@ -298,6 +300,8 @@ class PoseFilter:
         (N, 3) the estimate of P_W [x, y units; theta rad in [-pi, pi), odometry frame]
         (a copy)
         """
+        if not self._started:
+            raise RuntimeError("call reset(start_odom) before the first update")
         o = np.ascontiguousarray(odom, dtype=np.float64).reshape(self.n, 3)
         z = _NO_FIX if fix is None else np.ascontiguousarray(fix, dtype=np.float64)
         if z.shape[0] and z.shape != (self.n, 2):
