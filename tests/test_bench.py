@@ -708,3 +708,20 @@ def test_dask_errors_are_one_line(tmp_path: Path, monkeypatch: pytest.MonkeyPatc
 def test_docstring_examples(module):
     result = doctest.testmod(module, optionflags=doctest.ELLIPSIS)
     assert result.failed == 0
+
+
+def test_config_hash_is_unchanged_by_the_position_fix_while_it_is_off():
+    # databases made before sensors.position_fix existed must still resume: the hash of a
+    # configuration with the fix off is the one it had then (this value is the hash of
+    # the default configuration at 02521cd, before the field was added)
+    from fuzzynav.bench.suite import config_hash
+    from fuzzynav.config import Config, PositionFixParams, SensorParams
+
+    default = Config()
+    assert config_hash(default) == (
+        "cb7c35766c962a7f2738faf9fb649377c2c3a911a67618164b29a2cc5e678558"
+    )
+    with_fix = default.model_copy(
+        update={"sensors": SensorParams(position_fix=PositionFixParams(enabled=True))}
+    )
+    assert config_hash(with_fix) != config_hash(default)

@@ -683,9 +683,9 @@ def _plain(value: Any) -> Any:
     return value
 
 
-def _dump(model: BaseModel) -> str:
+def _dump(model: BaseModel, exclude: Any = None) -> str:
     # mode="python" keeps an infinite float (e.g. accel_max: .inf); JSON mode would null it.
-    data = _plain(model.model_dump(mode="python"))
+    data = _plain(model.model_dump(mode="python", exclude=exclude))
     return yaml.dump(data, Dumper=_Dumper, sort_keys=False, allow_unicode=True, width=100, indent=2)
 
 
@@ -701,15 +701,18 @@ def dump_scenario(scenario: Scenario) -> str:
     return _dump(scenario)
 
 
-def dump_config(config: Config) -> str:
+def dump_config(config: Config, exclude: Any = None) -> str:
     """The configuration as YAML text (every field written); ``load`` gives it back equal.
+
+    ``exclude`` leaves fields out, as pydantic's ``model_dump`` does (e.g.
+    ``{"sensors": {"position_fix"}}``); the text then no longer loads back equal.
 
     Examples
     --------
     >>> config_from_dict(parse_yaml(dump_config(Config()))) == Config()
     True
     """
-    return _dump(config)
+    return _dump(config, exclude)
 
 
 def save_scenario(scenario: Scenario, path: str | os.PathLike[str]) -> None:
