@@ -100,7 +100,7 @@ def test_phi_memberships_are_periodic(x: float, k: int) -> None:
 SK_STEP = {"R": 1.0, "Phi": 5.0, "D": 1.0, "Psi": 10.0, "v_L": 0.0005, "v_R": 0.0005}
 # fuzzy-plus's three controllers (plus_heading, plus_risk, plus_speed)
 SK_STEP |= {"free": 1.0, "deviation": 5.0, "t_cpa": 0.5, "miss": 0.5}
-SK_STEP |= {"risk": 0.00025, "preference": 0.00025, "speed": 0.00025}
+SK_STEP |= {"risk": 0.00025, "preference": 0.00025, "speed": 0.0003}
 PLUS = {name: load_system(name) for name in ("plus_heading", "plus_risk", "plus_speed")}
 
 

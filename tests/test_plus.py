@@ -36,12 +36,13 @@ def _features(nav: PlusNavigator, heading: float, readings: np.ndarray, goal: np
     mask = np.zeros(m * k, dtype=bool)
     free = np.zeros((1, m))
     dirs = np.zeros((1, m, 2))
+    sdev = np.zeros((1, m))
     _features_kernel(
         centre, np.array([heading]), np.array([4.0]), readings[None, :], goal[None, :],
         np.array([100.0]), np.ones(1, dtype=bool), nav._cand_cos, nav._cand_sin,
         nav._beam_cos, nav._beam_sin, np.zeros((1, k, 2)), np.zeros((1, k, 2)),
         np.zeros((1, k)), np.zeros((1, k), dtype=bool), nav._feature_params,
-        heading_in, risk_in, mask, free, dirs,
+        heading_in, risk_in, mask, free, dirs, sdev,
     )  # fmt: skip
     return free[0], heading_in, dirs[0]
 

@@ -101,7 +101,7 @@ class PlusParams:
     candidates: int = 36
     margin: float = 1.0
     horizon: float = 6.0
-    moving_speed: float = 0.6
+    moving_speed: float = 0.3
     manners_margin: float = 3.0
     tie_bonus: float = 0.02
     keep_bonus: float = 0.04
@@ -156,13 +156,15 @@ def _features_kernel(
     risk_mask: NDArray[np.bool_],
     free_out: FloatArray,
     cand_dir: FloatArray,
+    signed_dev: FloatArray,
 ) -> None:  # pragma: no cover - compiled
     """Crisp inputs of the Heading-FLC and Risk-FLC for every robot and candidate.
 
     Writes ``heading_in (N*M, 2)`` = (free [units], deviation [deg]),
     ``risk_in (N*M*K, 2)`` = (t_cpa [s], miss [units]) with ``risk_mask`` True for the
-    pairs to evaluate, ``free_out (N, M)`` [units] and ``cand_dir (N, M, 2)`` (unit
-    vectors, odometry frame).
+    pairs to evaluate, ``free_out (N, M)`` [units], ``cand_dir (N, M, 2)`` (unit
+    vectors, odometry frame) and ``signed_dev (N, M)``, the candidate's direction minus
+    the sub-goal's bearing [rad, wrapped; negative = to the right].
     """
     rho, margin, horizon, use_cpa, manners, manners_margin, v_max, approach = (
         params[0], params[1], params[2], params[3], params[4], params[5], params[6],
@@ -183,6 +185,7 @@ def _features_kernel(
                 free_out[i, k] = 0.0
                 cand_dir[i, k, 0] = 1.0
                 cand_dir[i, k, 1] = 0.0
+                signed_dev[i, k] = 0.0
             continue
         cx, cy = centre[i, 0], centre[i, 1]
         s_th, c_th = fm.sincos(heading[i])
@@ -224,6 +227,7 @@ def _features_kernel(
                 free = rho
             free_out[i, k] = free
             dev = _wrap(fm.atan2(uy, ux) - g_bearing)
+            signed_dev[i, k] = dev
             heading_in[i * m + k, 0] = free
             heading_in[i * m + k, 1] = abs(dev) * (180.0 / np.pi)
             # closest approach of every tracked moving body, driving along u at v_pref
@@ -270,18 +274,25 @@ def _choose_kernel(
     risk: FloatArray,
     risk_mask: NDArray[np.bool_],
     free: FloatArray,
-    cand_angle: FloatArray,
-    prev_choice: NDArray[np.int64],
+    cand_dir: FloatArray,
+    signed_dev: FloatArray,
+    prev_dir: FloatArray,
     params: FloatArray,
     choice: NDArray[np.int64],
     speed_in: FloatArray,
     chosen_risk: FloatArray,
 ) -> None:  # pragma: no cover - compiled
-    """The best candidate of every robot; the Speed-FLC's inputs (free ahead, risk)."""
+    """The best candidate of every robot; the Speed-FLC's inputs (free ahead, risk).
+
+    ``prev_dir (N, 2)`` is the direction chosen at the last tick [odometry frame], NaN
+    for none: headings within 1.5 candidate steps of it get ``keep_bonus`` (hysteresis
+    against chattering between near-equal headings).
+    """
     keep_bonus, tie_bonus, manners, free_min = params[0], params[1], params[2], params[3]
     n, m = free.shape
     k_max = risk.shape[0] // max(1, n * m)
     ahead = m // 2  # candidate angles run from -180 deg: index m/2 is straight ahead
+    near = fm.cos(1.5 * 2.0 * np.pi / m)
     for i in range(n):
         if not active[i]:
             choice[i] = ahead
@@ -300,15 +311,11 @@ def _choose_kernel(
                 score = preference[i * m + k, 0] * (1.0 - worst)
             else:  # blocked: only if every heading is, then the freest
                 score = -2.0 + free[i, k]
-            if prev_choice[i] >= 0:
-                diff = abs(k - prev_choice[i])
-                if diff > m // 2:
-                    diff = m - diff
-                if diff <= 1:
+            if prev_dir[i, 0] == prev_dir[i, 0]:  # not NaN
+                if cand_dir[i, k, 0] * prev_dir[i, 0] + cand_dir[i, k, 1] * prev_dir[i, 1] >= near:
                     score += keep_bonus
-            if manners > 0.0:
-                # rightmost wins near-ties: a bonus falling with the angle to the left
-                score += tie_bonus * (1.0 - (cand_angle[k] + np.pi) / (2.0 * np.pi))
+            if manners > 0.0 and signed_dev[i, k] < 0.0:
+                score += tie_bonus  # right of the sub-goal wins near-ties
             if score > best_score:
                 best, best_score, best_risk = k, score, worst
         choice[i] = best
@@ -378,7 +385,7 @@ class PlusNavigator:
         p = self.params
         self._n = n_robots
         self._tick = 0
-        self._prev_choice = np.full(n_robots, -1, dtype=np.int64)
+        self._prev_dir = np.full((n_robots, 2), np.nan)
         self._prev_centre: FloatArray | None = None
         self._subgoal = np.full((n_robots, 2), np.nan)
         self._tracker = None
@@ -386,14 +393,22 @@ class PlusNavigator:
         self._filter = None
         self._k = 8
         if p.tracking and n_robots:
-            from fuzzynav.perception import Tracker
+            from fuzzynav.perception import Tracker, TrackerParams
 
-            self._tracker = Tracker(n_robots)
+            sensors = self.config.sensors
+            self._tracker = Tracker(
+                n_robots,
+                TrackerParams(
+                    beam_half_angle=sensors.beam_half_angle,
+                    range_sigma=sensors.noise,
+                    moving_speed=p.moving_speed,
+                ),
+            )
             self._k = self._tracker.params.max_tracks
         if p.mapping and n_robots:
             from fuzzynav.mapping import OccupancyMap
 
-            self._map = OccupancyMap(n_robots)
+            self._map = OccupancyMap(n_robots, beam_half_angle=self.config.sensors.beam_half_angle)
         m = p.candidates
         self._heading_in = np.zeros((n_robots * m, 2))
         self._heading_out = np.zeros((n_robots * m, 1))
@@ -402,6 +417,7 @@ class PlusNavigator:
         self._risk_mask = np.zeros(n_robots * m * self._k, dtype=bool)
         self._free = np.zeros((n_robots, m))
         self._dir = np.zeros((n_robots, m, 2))
+        self._signed_dev = np.zeros((n_robots, m))
         self._choice = np.zeros(n_robots, dtype=np.int64)
         self._speed_in = np.zeros((n_robots, 2))
         self._speed_out = np.zeros((n_robots, 1))
@@ -423,9 +439,7 @@ class PlusNavigator:
         if self._filter is None:
             from fuzzynav.localisation import PoseFilter
 
-            rob = self.config.robot
-            fix_params = self.config.sensors.position_fix
-            self._filter = PoseFilter(self._n, rob.encoder_noise, fix_params.noise, rob.wheel_base)
+            self._filter = PoseFilter.from_config(self._n, self.config)
             self._filter.reset(obs.odom)
         return self._filter.update(obs.odom, fix)
 
@@ -439,9 +453,25 @@ class PlusNavigator:
             centre, heading, obs.radius, obs.readings, self.config.sensors.range,
             self.config.dt, obs.active,
         )  # fmt: skip
-        speed = fm.np_hypot(tr.vel[..., 0], tr.vel[..., 1])
-        use = tr.valid & tr.confirmed & ~tr.structure & (speed >= self.params.moving_speed)
-        return tr.pos, tr.vel, tr.radius, use
+        return tr.pos, tr.vel, tr.radius, tr.moving()
+
+    def _unmapped_beams(self, moving: BoolArray) -> BoolArray:
+        """(N, 16) bool: echoes the map must not mark occupied.
+
+        Only bodies known to stand still go on the map: echoes of structure (walls,
+        polygon edges) and of confirmed tracks that do not move. An echo of a moving
+        track, of a track not yet confirmed (its speed is not known), or of no track is
+        left out, so that other robots and moving obstacles leave no trail of occupied
+        cells behind them.
+        """
+        tr = self._tracker
+        assert tr is not None
+        slot = tr.beam_track
+        n = slot.shape[0]
+        rows = np.arange(n)[:, None]
+        safe = np.maximum(slot, 0)
+        static = tr.structure[rows, safe] | (tr.confirmed[rows, safe] & ~moving[rows, safe])
+        return (slot < 0) | ~static
 
     def _goal(
         self, centre: FloatArray, heading: FloatArray, obs: Observation, moving: BoolArray | None
@@ -452,8 +482,12 @@ class PlusNavigator:
         mp = self._map
         if self._tick == 0:
             mp.reset(centre)
-        mp.update(centre, heading, obs.radius, obs.readings, self.config.sensors.range, moving)
-        clear = mp.path_free(centre, obs.target, obs.radius)
+        mp.update(
+            centre, heading, obs.radius, obs.readings, self.config.sensors.range, moving,
+            obs.active,
+        )  # fmt: skip
+        everyone = np.arange(self._n)
+        clear = mp.path_free(everyone, centre, obs.target, obs.radius)
         goal = obs.target.copy()
         period = max(1, round(self.params.replan_period / self.config.dt))
         stale = np.isnan(self._subgoal[:, 0])
@@ -464,8 +498,8 @@ class PlusNavigator:
         due = (~clear) & obs.active & (stale | near | (self._tick % period == 0))
         if due.any():
             idx = np.flatnonzero(due)
-            sub, ok = mp.plan(idx, centre, obs.target, obs.radius)
-            self._subgoal[idx] = np.where(ok[:, None], sub, np.nan)
+            plan = mp.plan(idx, centre[idx], obs.target[idx], obs.radius[idx])
+            self._subgoal[idx] = plan.subgoal
         self._subgoal[clear] = np.nan
         use = ~clear & ~np.isnan(self._subgoal[:, 0])
         goal[use] = self._subgoal[use]
@@ -479,10 +513,10 @@ class PlusNavigator:
         centre = body_center(pose, rob.axle_offset)
         heading = pose[:, 2]
         pos, vel, rad, use = self._tracks(centre, heading, obs)
-        moving = None
+        skip = None
         if self._tracker is not None:
-            moving = self._tracker.moving_beams(p.moving_speed)
-        goal = self._goal(centre, heading, obs, moving)
+            skip = self._unmapped_beams(use)
+        goal = self._goal(centre, heading, obs, skip)
         to_target = obs.target - centre
         target_dist = fm.np_hypot(to_target[:, 0], to_target[:, 1])
 
@@ -491,6 +525,7 @@ class PlusNavigator:
             self._cand_cos, self._cand_sin, self._beam_cos, self._beam_sin,
             pos, vel, rad, use, self._feature_params,
             self._heading_in, self._risk_in, self._risk_mask, self._free, self._dir,
+            self._signed_dev,
         )  # fmt: skip
         infer_rows(self._heading_in, self._heading.real, self._heading.index,
                    np.ones(0, dtype=bool), self._heading_out)  # fmt: skip
@@ -499,20 +534,20 @@ class PlusNavigator:
                        self._risk_out)  # fmt: skip
         _choose_kernel(
             obs.active, self._heading_out, self._risk_out, self._risk_mask, self._free,
-            self._cand_angle, self._prev_choice, self._choose_params,
+            self._dir, self._signed_dev, self._prev_dir, self._choose_params,
             self._choice, self._speed_in, self._chosen_risk,
         )  # fmt: skip
         infer_rows(self._speed_in, self._speed.real, self._speed.index,
                    np.ones(0, dtype=bool), self._speed_out)  # fmt: skip
-        self._prev_choice = self._choice.copy()
-
         # follow the chosen heading: turn in proportion, drive when roughly aligned
         idx = np.arange(self._n)
         direction = self._dir[idx, self._choice]
+        self._prev_dir = np.where(obs.active[:, None], direction, np.nan)
         want = fm.np_arctan2(direction[:, 1], direction[:, 0])
         err = (want - heading + np.pi) % (2.0 * np.pi) - np.pi
         v_pref = np.minimum(rob.v_max, p.approach_gain * target_dist)
-        v = np.minimum(v_pref * self._speed_out[:, 0], self._speed_in[:, 0] / p.brake_time)
+        speed = np.minimum(self._speed_out[:, 0], 1.0)
+        v = np.minimum(v_pref * speed, self._speed_in[:, 0] / p.brake_time)
         aligned = np.abs(err) <= np.radians(p.turn_in_place)
         v = np.where(aligned, v * np.maximum(0.0, fm.np_cos(err)), 0.0)
         omega_max = 2.0 * rob.v_max / rob.wheel_base

@@ -42,6 +42,6 @@ rules:
     header: [Z,  S,  M,  B,  BACK]
     table:
       BLOCKED: [VL, VL, VL, VL, VL]
-      NEAR:    [L,  L,  VL, VL, VL]
+      NEAR:    [M,  L,  L,  VL, VL]
       MID:     [H,  M,  L,  VL, VL]
-      FAR:     [VH, H,  M,  L,  VL]
+      FAR:     [VH, H,  M,  VL, VL]

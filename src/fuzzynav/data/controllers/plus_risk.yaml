@@ -20,9 +20,9 @@ inputs:
     unit: units
     universe: [0, 12]           # a body that already touches clamps to 0
     terms:
-      HIT: [0, 0, 2]
-      CLOSE: [0.5, 3, 6]
-      CLEAR: [3, 8, 12, 12]
+      HIT: [0, 0, 1.5]
+      CLOSE: [0.5, 2, 4]
+      CLEAR: [2, 4, 12, 12]
 outputs:
   - name: risk
     unit: fraction

@@ -3,7 +3,7 @@ name: plus_speed
 description: >-
   Forward speed (fuzzy-plus). Inputs: the free distance straight ahead of the robot's
   current heading, and the risk of the chosen heading (Risk-FLC). Output: speed as a
-  fraction of the preferred speed.
+  fraction of the preferred speed, clipped to 1.
 inputs:
   - name: free
     unit: units
@@ -22,13 +22,13 @@ inputs:
       HIGH: [0.6, 1, 1]
 outputs:
   - name: speed
-    unit: fraction of the preferred speed
-    universe: [0, 1]
+    unit: fraction of the preferred speed (above 1 drives at the preferred speed)
+    universe: [0, 1.2]
     terms:
       Z: [0, 0, 0.2]
       S: [0, 0.3, 0.6]
       M: [0.3, 0.6, 0.9]
-      F: [0.6, 1, 1]
+      F: [0.8, 1.2, 1.2]        # its centroid is above 1: full speed
 rules:
   # IF free is <row> AND risk is <column> THEN speed is <cell>
   speed:
@@ -37,6 +37,6 @@ rules:
     header: [LOW, MED, HIGH]
     table:
       BLOCKED: [Z,   Z,   Z]
-      NEAR:    [S,   S,   Z]
-      MID:     [M,   M,   S]
-      FAR:     [F,   M,   S]
+      NEAR:    [M,   S,   S]
+      MID:     [F,   M,   S]
+      FAR:     [F,   F,   M]
