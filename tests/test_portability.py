@@ -160,6 +160,7 @@ _SIM_PATH = [
     "world.py",
     "simulate.py",
     "families.py",
+    "perception.py",
     "controllers",
     "fuzzy",
 ]
