@@ -294,16 +294,20 @@ def _empty_segments(n: int) -> Segments:
 def _segment_one(
     i, centre, heading, radius, readings, rho, p, bearings, order,
     count, seg_c, seg_cov, seg_r, seg_ext, seg_struct, seg_beams, seg_d, seg_b, beam_seg,
+    wf, wb, wi,
 ):  # fmt: skip  # pragma: no cover - compiled
-    """Segment the readings of robot ``i`` into the ``seg_*`` rows of robot ``i``."""
+    """Segment the readings of robot ``i`` into the ``seg_*`` rows of robot ``i``.
+
+    ``wf (4, 16)``, ``wb (2, 16)``, ``wi (3, 16)``: scratch (float, bool, int).
+    """
     n = order.shape[0]
     r0 = radius[i]
     cx, cy = centre[i, 0], centre[i, 1]
-    px = np.empty(n)  # echo points and reaches, in angular order
-    py = np.empty(n)
-    reach = np.empty(n)
-    ang = np.empty(n)  # beam axis angle [rad, odometry frame]
-    echo = np.empty(n, dtype=np.bool_)
+    px = wf[0]  # echo points and reaches, in angular order
+    py = wf[1]
+    reach = wf[2]
+    ang = wf[3]  # beam axis angle [rad, odometry frame]
+    echo = wb[0]
     for k in range(n):
         j = order[k]
         a = heading[i] + bearings[j]
@@ -315,16 +319,17 @@ def _segment_one(
         echo[k] = readings[i, j] < rho
         beam_seg[i, j] = -1
     # link[k]: beam k (angular order) and beam k + 1 belong together
-    link = np.zeros(n, dtype=np.bool_)
+    link = wb[1]
     for k in range(n):
         k1 = (k + 1) % n
+        link[k] = False
         if echo[k] and echo[k1]:
             thr = p[_P_GAP] + p[_P_GAP_RATIO] * min(reach[k], reach[k1])
             dx = px[k1] - px[k]
             dy = py[k1] - py[k]
             link[k] = dx * dx + dy * dy < thr * thr
-    starts = np.empty(n, dtype=np.int64)
-    lens = np.empty(n, dtype=np.int64)
+    starts = wi[0]
+    lens = wi[1]
     nseg = _walk(link, echo, starts, lens)
     # structure segments follow lines: an end beam that reads nearer than the line of
     # its two inner neighbours predicts is another body (cut off), and a neighbour beam
@@ -374,7 +379,7 @@ def _segment_one(
         if not changed:
             break
         nseg = _walk(link, echo, starts, lens)
-    members = np.empty(n, dtype=np.int64)
+    members = wi[2]
     for g in range(nseg):
         m = lens[g]
         for q in range(m):
@@ -590,11 +595,15 @@ def _segment_kernel(
     centre, heading, radius, readings, active, rho, p, bearings, order,
     count, seg_c, seg_cov, seg_r, seg_ext, seg_struct, seg_beams, seg_d, seg_b, beam_seg,
 ):  # fmt: skip  # pragma: no cover - compiled
+    n = order.shape[0]
+    wf = np.empty((4, n))
+    wb = np.empty((2, n), dtype=np.bool_)
+    wi = np.empty((3, n), dtype=np.int64)
     for i in range(centre.shape[0]):
         if active[i]:
             _segment_one(i, centre, heading, radius, readings, rho, p, bearings, order,
                          count, seg_c, seg_cov, seg_r, seg_ext, seg_struct, seg_beams,
-                         seg_d, seg_b, beam_seg)  # fmt: skip
+                         seg_d, seg_b, beam_seg, wf, wb, wi)  # fmt: skip
         else:
             count[i] = 0
             for j in range(beam_seg.shape[1]):
@@ -710,8 +719,11 @@ def _mahalanobis(x, P, k, i, z, Rm):  # pragma: no cover - compiled
 
 
 @njit(**JIT)
-def _kalman_update(x, P, k, i, z, Rm, structure):  # pragma: no cover - compiled
-    """Measurement update of track k of robot i by the position z (2,), cov Rm (Joseph)."""
+def _kalman_update(x, P, k, i, z, Rm, structure, wk):  # pragma: no cover - compiled
+    """Measurement update of track k of robot i by the position z (2,), cov Rm (Joseph).
+
+    ``wk (4, 4, 4)``: scratch.
+    """
     s00 = P[i, k, 0, 0] + Rm[0, 0]
     s01 = P[i, k, 0, 1] + Rm[0, 1]
     s10 = P[i, k, 1, 0] + Rm[1, 0]
@@ -721,7 +733,7 @@ def _kalman_update(x, P, k, i, z, Rm, structure):  # pragma: no cover - compiled
     i01 = -s01 / det
     i10 = -s10 / det
     i11 = s00 / det
-    G = np.empty((4, 2))  # gain P H' S^-1
+    G = wk[0]  # gain P H' S^-1 (its first two columns)
     for r in range(4):
         G[r, 0] = P[i, k, r, 0] * i00 + P[i, k, r, 1] * i10
         G[r, 1] = P[i, k, r, 0] * i01 + P[i, k, r, 1] * i11
@@ -734,18 +746,18 @@ def _kalman_update(x, P, k, i, z, Rm, structure):  # pragma: no cover - compiled
     for r in range(4):
         x[i, k, r] += G[r, 0] * y0 + G[r, 1] * y1
     # Joseph form: P <- (I - G H) P (I - G H)' + G Rm G'
-    A = np.empty((4, 4))  # I - G H
+    A = wk[1]  # I - G H
     for r in range(4):
         for c in range(4):
             A[r, c] = (1.0 if r == c else 0.0) - (G[r, c] if c < 2 else 0.0)
-    AP = np.zeros((4, 4))
+    AP = wk[2]
     for r in range(4):
         for c in range(4):
             acc = 0.0
             for t in range(4):
                 acc += A[r, t] * P[i, k, t, c]
             AP[r, c] = acc
-    M = np.empty((4, 4))
+    M = wk[3]
     for r in range(4):
         for c in range(r, 4):
             acc = 0.0
@@ -761,7 +773,7 @@ def _kalman_update(x, P, k, i, z, Rm, structure):  # pragma: no cover - compiled
 
 
 @njit(**JIT)
-def _range_update(x, P, k, i, cx, cy, z, var):  # pragma: no cover - compiled
+def _range_update(x, P, k, i, cx, cy, z, var, wk):  # pragma: no cover - compiled
     """EKF update of track k of robot i by its distance ``z`` from ``(cx, cy)``, variance
     ``var`` (Joseph form)."""
     dx = x[i, k, 0] - cx
@@ -771,13 +783,13 @@ def _range_update(x, P, k, i, cx, cy, z, var):  # pragma: no cover - compiled
         return
     h0 = dx / d
     h1 = dy / d
-    PH = np.empty(4)
+    PH = wk[0, 0]
+    G = wk[0, 1]
     for r in range(4):
         PH[r] = P[i, k, r, 0] * h0 + P[i, k, r, 1] * h1
     S = PH[0] * h0 + PH[1] * h1 + var
     if not S > 0.0:
         return
-    G = np.empty(4)
     for r in range(4):
         G[r] = PH[r] / S
     y = z - d
@@ -825,6 +837,11 @@ def _update_kernel(
     cost = np.empty((K, S))
     seg_free = np.empty(S, dtype=np.bool_)
     trk_free = np.empty(K, dtype=np.bool_)
+    n = order.shape[0]
+    wf = np.empty((4, n))
+    wb = np.empty((2, n), dtype=np.bool_)
+    wi = np.empty((3, n), dtype=np.int64)
+    wk = np.empty((4, 4, 4))  # scratch of the Kalman update
     for i in range(n_rob):
         for j in range(beam_track.shape[1]):
             beam_track[i, j] = -1
@@ -835,7 +852,7 @@ def _update_kernel(
             continue
         _segment_one(i, centre, heading, radius, readings, rho, p, bearings, order,
                      count, seg_c, seg_cov, seg_r, seg_ext, seg_struct, seg_beams,
-                     seg_d, seg_b, beam_seg)  # fmt: skip
+                     seg_d, seg_b, beam_seg, wf, wb, wi)  # fmt: skip
         ns = count[i]
         for s in range(S):
             seg_track[i, s] = -1
@@ -877,11 +894,11 @@ def _update_kernel(
                 sb, cb = fm.sincos(b)
                 C = seg_cov[i, bs]
                 var = C[0, 0] * cb * cb + 2.0 * C[0, 1] * cb * sb + C[1, 1] * sb * sb
-                _range_update(x, P, bk, i, centre[i, 0], centre[i, 1], seg_d[i, bs], var)
+                _range_update(x, P, bk, i, centre[i, 0], centre[i, 1], seg_d[i, bs], var, wk)
                 half = p[_P_BETA] + fm.asin(min(1.0, seg_r[i, bs] / seg_d[i, bs]))
                 _clamp_bearing(x, bk, i, centre[i, 0], centre[i, 1], b, half)
             else:
-                _kalman_update(x, P, bk, i, seg_c[i, bs], seg_cov[i, bs], structure[i, bk])
+                _kalman_update(x, P, bk, i, seg_c[i, bs], seg_cov[i, bs], structure[i, bk], wk)
             a = p[_P_ALPHA]
             trad[i, bk] = (1.0 - a) * trad[i, bk] + a * seg_r[i, bs]
             hits[i, bk] += 1
