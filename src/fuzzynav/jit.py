@@ -157,6 +157,21 @@ KERNELS: dict[str, Kernel] = {
             0.5,
         ),
         Kernel("fuzzynav.fuzzy.fast", "infer_rows", "F2, RF1, RI1, B1, F2", 15.1),
+        # perception (segments and tracks, for controllers that track bodies)
+        Kernel(
+            "fuzzynav.perception",
+            "_update_kernel",
+            "F2, F1, F1, F2, B1, f8, f8, F1, RF1, RI1, F3, F4, F2, I2, I2, I2, I2, I1, B2, B2,"
+            " B2, I1, F3, F4, F2, F2, B2, I2, F2, F2, I2, I2, I2",
+            22.4,
+        ),
+        Kernel(
+            "fuzzynav.perception",
+            "_segment_kernel",
+            "F2, F1, F1, F2, B1, f8, F1, RF1, RI1, I1, F3, F4, F2, F2, B2, I2, F2, F2, I2",
+            1.4,
+        ),
+        Kernel("fuzzynav.perception", "_moving_kernel", "F3, F4, B2, B2, B2, I2, f8, f8, B2", 0.6),
         # portable math called from Python: the robots' initial headings
         # (RobotSpec.initial_heading_rad), the beams' half-angle (geometry)
         Kernel("fuzzynav.fpmath", "atan2", "f8, f8", 0.3),
