@@ -230,8 +230,8 @@ def test_a_disk_anywhere_is_located_from_the_sensor_model(R, gap, bearing):
 
 def _reference_track(z_list, r_list, one_beam, dt, p):
     """Textbook constant-velocity Kalman filter (numpy, Joseph form). A one-beam
-    measurement updates by its range from the origin only (an EKF), then the position
-    is rotated into the beam's band if it left it."""
+    measurement updates by its range from the origin only (an EKF), then, if the
+    bearing left the beam's band, by the bearing of the band's edge (an EKF)."""
     F = np.eye(4)
     F[0, 2] = F[1, 3] = dt
     q = p.accel_noise
@@ -261,10 +261,15 @@ def _reference_track(z_list, r_list, one_beam, dt, p):
             P = A @ P @ A.T + var * K @ K.T
             b = np.arctan2(x[1], x[0])
             off = (b - axis + np.pi) % (2 * np.pi) - np.pi
-            if abs(off) > half:
-                t = axis + np.sign(off) * half
-                r = np.hypot(x[0], x[1])
-                x[:2] = r * np.cos(t), r * np.sin(t)
+            if abs(off) > half:  # the bearing of the band's edge, as a measurement
+                d2 = x[0] ** 2 + x[1] ** 2
+                Hb = np.array([[-x[1] / d2, x[0] / d2, 0.0, 0.0]])
+                vb = math.radians(p.bearing_sigma_many) ** 2
+                S = Hb @ P @ Hb.T + vb
+                K = P @ Hb.T / S
+                x = x + (K * (np.sign(off) * half - off)).ravel()
+                A = np.eye(4) - K @ Hb
+                P = A @ P @ A.T + vb * K @ K.T
         else:
             S = H @ P @ H.T + Rm
             K = P @ H.T @ np.linalg.inv(S)
@@ -309,6 +314,37 @@ def test_one_track_follows_the_reference_kalman_filter(vx, vy, seed):
     np.testing.assert_allclose(tr.x[0, k], ref[-1][0], rtol=1e-9, atol=1e-9)
     np.testing.assert_allclose(tr.cov[0, k], ref[-1][1], rtol=1e-9, atol=1e-12)
     assert tr.hits[0, k] == 25 and tr.confirmed[0, k] and tr.age[0, k] == 25
+
+
+def test_a_one_beam_track_updates_by_range_and_is_pulled_into_the_beam():
+    # born on s0's axis (28 ahead); next tick only s1 (+22.5 deg) echoes, 24 + 4 away:
+    # gated, the range update keeps its bearing near 0, outside s1's band
+    # 22.5 +- (11.25 + asin(4 / 28)) deg, so the band's edge pulls it in
+    p = TrackerParams()
+    tr = Tracker(1, p)
+    rd = np.full((1, 16), RHO)
+    rd[0, 0] = 20.0
+    tr.update(*_one(), rd, RHO, 0.1)
+    born = tr.segments
+    zs = [born.centre[0, 0].copy()]
+    rs = [born.cov[0, 0].copy()]
+    rd = np.full((1, 16), RHO)
+    rd[0, 1] = 20.0
+    tr.update(*_one(), rd, RHO, 0.1)
+    sg = tr.segments
+    assert tr.valid[0].sum() == 1 and tr.hits[0, 0] == 2  # the same track
+    b, C = sg.bearing[0, 0], sg.cov[0, 0]
+    u = np.array([np.cos(b), np.sin(b)])
+    half = math.radians(p.beam_half_angle) + math.asin(4.0 / 28.0)
+    zs.append((sg.distance[0, 0], u @ C @ u, b, half))
+    rs.append(C)
+    x_ref, P_ref = _reference_track(zs, rs, [False, True], 0.1, p)[-1]
+    np.testing.assert_allclose(tr.x[0, 0], x_ref, rtol=1e-9, atol=1e-9)
+    np.testing.assert_allclose(tr.cov[0, 0], P_ref, rtol=1e-9, atol=1e-12)
+    bearing = math.degrees(math.atan2(tr.x[0, 0, 1], tr.x[0, 0, 0]))
+    # pulled towards the band's edge at 3.0 deg (the range update alone leaves it at 0)
+    assert 1.0 < bearing < 3.05
+    assert tr.vel[0, 0, 1] > 0.1  # and the velocity follows (0 without)
 
 
 def test_birth_confirmation_and_deletion_counts():

@@ -61,9 +61,10 @@ own motion is compensated), up to the drift of the odometry.
    smallest ``d^2`` first; update the assigned tracks (Joseph form) by the segment's
    centre -- except for a one-beam segment, whose bearing is only known to lie in the
    cone: it updates by its distance from the robot's centre only (an EKF on
-   ``|p - c|``), then the track is rotated about ``c`` into the band
-   ``axis +- (beam_half_angle + asin(R / distance))`` if it left it. (Taking the axis
-   as the bearing made a static body seen by one beam slide with the robot.) A track not
+   ``|p - c|``), then, if the track's bearing left the band
+   ``axis +- (beam_half_angle + asin(R / distance))``, by the bearing of the band's
+   nearer edge (an EKF update, variance ``bearing_sigma_many^2``). (Taking the axis as
+   the bearing made a static body seen by one beam slide with the robot.) A track not
    assigned counts a miss and is deleted after ``delete_misses`` misses in a row
    (``tentative_misses`` before it is confirmed); it is confirmed after
    ``confirm_hits`` hits. Unassigned body segments start tracks, the nearest first, in
@@ -804,20 +805,40 @@ def _range_update(x, P, k, i, cx, cy, z, var, wk):  # pragma: no cover - compile
 
 
 @njit(**JIT)
-def _clamp_bearing(x, k, i, cx, cy, axis, half):  # pragma: no cover - compiled
-    """Rotate track k of robot i about ``(cx, cy)`` into the band ``axis +- half`` [rad]."""
+def _band_update(x, P, k, i, cx, cy, axis, half, var, wk):  # pragma: no cover - compiled
+    """Keep track k of robot i in the band of bearings ``axis +- half`` [rad] seen from
+    ``(cx, cy)``: if its bearing left the band, an EKF update by the bearing of the
+    band's nearer edge, variance ``var`` [rad^2] (which corrects the velocity too).
+    ``wk``: scratch."""
     dx = x[i, k, 0] - cx
     dy = x[i, k, 1] - cy
-    b = fm.atan2(dy, dx)
-    d = b - axis
-    d = d - 2.0 * math.pi * math.floor(d / (2.0 * math.pi) + 0.5)
-    if -half <= d <= half:
+    d2 = dx * dx + dy * dy
+    if d2 < 1e-18:
         return
-    target = axis + (half if d > 0 else -half)
-    r = math.sqrt(dx * dx + dy * dy)
-    st, ct = fm.sincos(target)
-    x[i, k, 0] = cx + r * ct
-    x[i, k, 1] = cy + r * st
+    b = fm.atan2(dy, dx)
+    off = b - axis
+    off = off - 2.0 * math.pi * math.floor(off / (2.0 * math.pi) + 0.5)
+    if -half <= off <= half:
+        return
+    y = (half if off > 0 else -half) - off  # innovation [rad], towards the band
+    h0 = -dy / d2  # d bearing / d (x, y)
+    h1 = dx / d2
+    PH = wk[0, 0]
+    G = wk[0, 1]
+    for r in range(4):
+        PH[r] = P[i, k, r, 0] * h0 + P[i, k, r, 1] * h1
+    S = PH[0] * h0 + PH[1] * h1 + var
+    if not S > 0.0:
+        return
+    for r in range(4):
+        G[r] = PH[r] / S
+    for r in range(4):
+        x[i, k, r] += G[r] * y
+    for r in range(4):
+        for c in range(r, 4):
+            v = P[i, k, r, c] - G[r] * PH[c] - PH[r] * G[c] + G[r] * S * G[c]
+            P[i, k, r, c] = v
+            P[i, k, c, r] = v
 
 
 @njit(**JIT)
@@ -896,7 +917,9 @@ def _update_kernel(
                 var = C[0, 0] * cb * cb + 2.0 * C[0, 1] * cb * sb + C[1, 1] * sb * sb
                 _range_update(x, P, bk, i, centre[i, 0], centre[i, 1], seg_d[i, bs], var, wk)
                 half = p[_P_BETA] + fm.asin(min(1.0, seg_r[i, bs] / seg_d[i, bs]))
-                _clamp_bearing(x, bk, i, centre[i, 0], centre[i, 1], b, half)
+                _band_update(
+                    x, P, bk, i, centre[i, 0], centre[i, 1], b, half, p[_P_BEAR_MANY] ** 2, wk
+                )
             else:
                 _kalman_update(x, P, bk, i, seg_c[i, bs], seg_cov[i, bs], structure[i, bk], wk)
             a = p[_P_ALPHA]
