@@ -222,7 +222,7 @@ def cmd_run(args: argparse.Namespace) -> int:
             f"writing {out}",
             enabled=not args.quiet,
             delay=1.0,
-            amount="{task.completed:.0f}/5 files",
+            amount="{task.completed:.0f}/{task.total:.0f} files",
         )
         try:
             paths = write_run(traj, folder, progress=bar)

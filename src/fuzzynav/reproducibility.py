@@ -16,6 +16,7 @@ from __future__ import annotations
 import hashlib
 import json
 import sys
+from typing import Any
 
 import numpy as np
 
@@ -35,15 +36,31 @@ CASES: tuple[tuple[str, str, int], ...] = tuple(
 
 
 def log_digest(traj: Trajectory) -> str:
-    """SHA-256 (hex) of every array of ``ARRAY_FIELDS`` (name, shape, bytes) and the events."""
+    """SHA-256 (hex) of every array of ``ARRAY_FIELDS`` (name, shape, bytes) and the events.
+
+    A controller's diagnostics (``traj.extras``, ``traj.snapshots``) are hashed after
+    them, and only when there are any, so a log without diagnostics has the digest it
+    had before they existed.
+    """
     h = hashlib.sha256()
-    for field in ARRAY_FIELDS:
-        a = np.ascontiguousarray(getattr(traj, field))
-        h.update(field.encode())
-        h.update(str(a.shape).encode())
-        h.update(a.tobytes())
+    arrays = [(field, getattr(traj, field)) for field in ARRAY_FIELDS]
+    for field, a in arrays:
+        _update(h, field, a)
     h.update(repr(traj.events).encode())
+    for name in sorted(traj.extras):
+        _update(h, f"extras/{name}", traj.extras[name])
+    for name in sorted(traj.snapshots):
+        series = traj.snapshots[name]
+        _update(h, f"snapshots/{name}/t", series.t)
+        _update(h, f"snapshots/{name}/values", series.values)
     return h.hexdigest()
+
+
+def _update(h: Any, name: str, array: np.ndarray) -> None:  # h: a hashlib hash
+    a = np.ascontiguousarray(array)
+    h.update(name.encode())
+    h.update(str(a.shape).encode())
+    h.update(a.tobytes())
 
 
 def case_key(name: str, config: str, seed: int) -> str:

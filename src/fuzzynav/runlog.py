@@ -4,6 +4,8 @@ Layout of a run directory::
 
     log.parquet        one row per (tick, robot): poses, wheels, readings, R, Phi, branch, ...
     obstacles.parquet  one row per (tick, moving obstacle): centre
+    snapshots.parquet  only when the controller gave snapshots (``Decision.snapshot``): one
+                       row per (name, snapshot, robot): its time and its array's bytes
     metrics.json       per-robot outcomes and metrics (SPEC §10), the controller, the events
                        (strict JSON: a non-finite number, NaN or ±infinity, is written as null)
     scenario.yaml      the scenario as run
@@ -16,6 +18,13 @@ existing run folder is replaced only on request (``overwrite``), by an atomic
 exchange of the two directories, so that a kill at any moment leaves either the
 old complete folder or the new complete one; the sibling a kill leaves behind is
 removed by the next run into the same folder.
+
+A controller's per-tick diagnostics (``Decision.extra``, :attr:`Trajectory.extras
+<fuzzynav.trajectory.Trajectory.extras>`) are columns ``extra.NAME`` of ``log.parquet``
+(a fixed-size list of the flattened per-robot array when it has more than one value),
+with each name's dtype and per-robot shape in the schema metadata ``fuzzynav.extras``
+(JSON); ``snapshots.parquet`` records its names' dtypes and shapes in
+``fuzzynav.snapshots``. A folder written before diagnostics existed loads with none.
 
 Every file of a run carries the run's id (Parquet schema metadata, the ``run_id``
 of ``metrics.json``, the first comment line of the YAML files), and
@@ -44,18 +53,23 @@ import pyarrow.parquet as pq
 
 from fuzzynav.errors import InputError
 from fuzzynav.sensor_layout import N_SENSORS
-from fuzzynav.trajectory import BRANCHES, SPECIAL_SITUATIONS, Event, Trajectory
+from fuzzynav.trajectory import BRANCHES, SPECIAL_SITUATIONS, Event, SnapshotSeries, Trajectory
 
 LOG_FILE = "log.parquet"
 OBSTACLES_FILE = "obstacles.parquet"
 METRICS_FILE = "metrics.json"
 SCENARIO_FILE = "scenario.yaml"
 CONFIG_FILE = "config.yaml"
+#: Written only for a run whose controller gave snapshots; not one of :data:`RUN_FILES`.
+SNAPSHOTS_FILE = "snapshots.parquet"
 #: The files that make a run; each records the run id (see :func:`load_run`).
 RUN_FILES = (LOG_FILE, OBSTACLES_FILE, METRICS_FILE, SCENARIO_FILE, CONFIG_FILE)
 
 _RUN_ID = b"fuzzynav.run_id"
 _CONTROLLER = b"fuzzynav.controller"
+_EXTRAS = b"fuzzynav.extras"
+_SNAPSHOTS = b"fuzzynav.snapshots"
+_EXTRA_PREFIX = "extra."
 #: First line of scenario.yaml and config.yaml (a YAML comment: loaders ignore it).
 _HEADER = "# fuzzynav run {run_id}, controller {controller}\n"
 
@@ -144,7 +158,100 @@ def trajectory_table(traj: Trajectory) -> pa.Table:
     cols["special"] = pa.DictionaryArray.from_arrays(
         flat(traj.special).astype(np.int32), pa.array(SPECIAL_SITUATIONS)
     )
-    return pa.table(cols)
+    if not traj.extras:
+        return pa.table(cols)
+    for name, a in traj.extras.items():
+        cols[_EXTRA_PREFIX + name] = _per_row_column(a.reshape(t_rows * n, *a.shape[2:]))
+    table = pa.table(cols)
+    return table.replace_schema_metadata({_EXTRAS: _layout_json(traj.extras, skip=2)})
+
+
+def _layout_json(arrays: dict[str, np.ndarray], skip: int) -> bytes:
+    """``{name: {"dtype": "<f8", "shape": [...]}}`` of ``arrays`` without their first
+    ``skip`` dimensions, as JSON bytes (schema metadata)."""
+    return json.dumps(
+        {
+            name: {"dtype": a.dtype.newbyteorder("<").str, "shape": list(a.shape[skip:])}
+            for name, a in arrays.items()
+        }
+    ).encode()
+
+
+def _per_row_column(a: np.ndarray) -> pa.Array:
+    """(rows, ...) as an Arrow column: plain for (rows,), else a fixed-size list of the
+    flattened rest."""
+    if a.ndim == 1:
+        return pa.array(a)
+    size = int(np.prod(a.shape[1:]))
+    return pa.FixedSizeListArray.from_arrays(pa.array(a.reshape(-1)), size)
+
+
+def _column_values(col: pa.ChunkedArray) -> np.ndarray:
+    """The values of a column made by :func:`_per_row_column`, flattened."""
+    arr = col.combine_chunks()
+    if pa.types.is_fixed_size_list(arr.type):
+        arr = arr.flatten()
+    return arr.to_numpy(zero_copy_only=False)
+
+
+def _read_extras(
+    table: pa.Table, meta: dict[bytes, bytes], t_rows: int, n: int
+) -> dict[str, np.ndarray]:
+    """The ``extra.NAME`` columns of a log table, as (T, N, ...) arrays."""
+    extras = {}
+    for name, spec in json.loads(meta.get(_EXTRAS, b"{}")).items():
+        dtype = np.dtype(spec["dtype"]).newbyteorder("=")
+        values = _column_values(table.column(_EXTRA_PREFIX + name))
+        extras[name] = values.astype(dtype).reshape(t_rows, n, *spec["shape"])
+    return extras
+
+
+def _snapshot_table(traj: Trajectory) -> pa.Table:
+    """One row per (name, snapshot, robot): the name, the time, the robot, the bytes of
+    its (...) array (little-endian)."""
+    names, times, robots, data = [], [], [], []
+    n = traj.n_robots
+    for k, (t, values) in enumerate(traj.snapshots.values()):
+        v = np.ascontiguousarray(values, dtype=values.dtype.newbyteorder("<"))
+        s = v.shape[0]
+        names.append(np.full(s * n, k, dtype=np.int32))
+        times.append(np.repeat(np.asarray(t, dtype=float), n))
+        robots.append(np.tile(np.arange(n, dtype=np.int32), s))
+        data.extend(v[j, i].tobytes() for j in range(s) for i in range(n))
+    table = pa.table(
+        {
+            "name": pa.DictionaryArray.from_arrays(
+                np.concatenate(names), pa.array(list(traj.snapshots), type=pa.string())
+            ),
+            "t": np.concatenate(times),
+            "robot": pa.DictionaryArray.from_arrays(
+                np.concatenate(robots), pa.array(traj.robot_names, type=pa.string())
+            ),
+            "data": pa.array(data, type=pa.large_binary()),
+        }
+    )
+    meta = _layout_json({k: v.values for k, v in traj.snapshots.items()}, skip=2)
+    return table.replace_schema_metadata({_SNAPSHOTS: meta})
+
+
+def _read_snapshots(table: pa.Table, n: int) -> dict[str, SnapshotSeries]:
+    """The snapshots of a :func:`_snapshot_table` (rows in that order)."""
+    layout = json.loads(table.schema.metadata[_SNAPSHOTS])
+    col = table.column("name").combine_chunks()
+    labels = np.asarray(col.dictionary.to_pylist(), dtype=object)[col.indices.to_numpy()]
+    times = table.column("t").to_numpy()
+    data = table.column("data").to_pylist()
+    out = {}
+    for name, spec in layout.items():
+        rows = np.flatnonzero(labels == name)
+        dtype = np.dtype(spec["dtype"])
+        values = np.frombuffer(b"".join(data[r] for r in rows), dtype=dtype)
+        s = rows.size // n
+        out[name] = SnapshotSeries(
+            times[rows[::n]].copy(),
+            values.reshape(s, n, *spec["shape"]).astype(dtype.newbyteorder("="), copy=True),
+        )
+    return out
 
 
 def _obstacle_table(traj: Trajectory) -> pa.Table:
@@ -432,6 +539,14 @@ def write_run(
         ),
         ("metrics", METRICS_FILE, metrics_json),
     ]
+    if traj.snapshots:
+        steps.append(
+            (
+                "snapshots",
+                SNAPSHOTS_FILE,
+                lambda p: pq.write_table(with_meta(_snapshot_table(traj)), p, compression="zstd"),
+            )
+        )
     paths = {}
     for k, (key, name, writer) in enumerate(steps):
         paths[key] = folder.write(name, writer)
@@ -502,6 +617,8 @@ def load_run(run_dir: Path) -> Trajectory:
         log_meta = pq.read_schema(run / LOG_FILE).metadata or {}
         obst_meta = pq.read_schema(run / OBSTACLES_FILE).metadata or {}
         metrics = json.loads((run / METRICS_FILE).read_text())
+        has_snapshots = (run / SNAPSHOTS_FILE).is_file()
+        snap_meta = (pq.read_schema(run / SNAPSHOTS_FILE).metadata or {}) if has_snapshots else {}
         (scen_id, _), (conf_id, _) = (_yaml_header(run / f) for f in (SCENARIO_FILE, CONFIG_FILE))
     except (OSError, ValueError, pa.ArrowException) as exc:
         raise InputError(str(run), "", f"unreadable run file: {exc}") from None
@@ -520,17 +637,23 @@ def load_run(run_dir: Path) -> Trajectory:
             METRICS_FILE: metrics.get("run_id"),
             SCENARIO_FILE: scen_id,
             CONFIG_FILE: conf_id,
-        },
+        }
+        | ({SNAPSHOTS_FILE: decoded(snap_meta, _RUN_ID)} if has_snapshots else {}),
     )
     scenario = load_scenario(str(run / SCENARIO_FILE))
     config = load_config(str(run / CONFIG_FILE))
     try:
         table = pq.read_table(run / LOG_FILE)
         obst = pq.read_table(run / OBSTACLES_FILE)
-    except (OSError, ValueError, pa.ArrowException) as exc:
+        n = len(scenario.robots)
+        snapshots = _read_snapshots(pq.read_table(run / SNAPSHOTS_FILE), n) if has_snapshots else {}
+    except (OSError, ValueError, KeyError, pa.ArrowException) as exc:
         raise InputError(str(run), "", f"unreadable run file: {exc}") from None
-    n = len(scenario.robots)
     t_rows = table.num_rows // n
+    try:
+        extras = _read_extras(table, log_meta, t_rows, n)
+    except (ValueError, KeyError, pa.ArrowException) as exc:
+        raise InputError(str(run / LOG_FILE), "", f"unreadable diagnostics: {exc}") from None
 
     def arr(*names: str) -> np.ndarray:
         cols = [table.column(c).to_numpy() for c in names]
@@ -572,4 +695,6 @@ def load_run(run_dir: Path) -> Trajectory:
         clearance=arr("clearance"),
         events=tuple(Event(**e) for e in metrics.get("events", [])),
         controller=controller,
+        extras=extras,
+        snapshots=snapshots,
     )

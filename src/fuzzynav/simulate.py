@@ -16,7 +16,8 @@ adding a robot does not shift the other robots' streams.
 from __future__ import annotations
 
 import time as _time
-from collections.abc import Callable
+from collections.abc import Callable, Mapping
+from typing import Any
 
 import numpy as np
 
@@ -28,7 +29,7 @@ from fuzzynav.kinematics import advance
 from fuzzynav.scenario import Scenario
 from fuzzynav.sensors import _RANGE_MARGIN, N_SENSORS, SENSOR_BEARINGS_RAD, read_sensors
 from fuzzynav.spatial import check_bodies, noiseless_readings
-from fuzzynav.trajectory import ARRIVED, COLLIDED, Event, Trajectory
+from fuzzynav.trajectory import ARRIVED, COLLIDED, Event, SnapshotSeries, Trajectory
 from fuzzynav.world import Layout, WorldState
 
 _NO_ERROR = np.zeros((0, 2))
@@ -162,6 +163,7 @@ def run(
         "obstacles": np.zeros((rows, m, 2)),
     }
     logged: list[int] = []  # tick index of each logged row
+    diag = _Diagnostics(n, rows, keep_snapshots=log_every > 0)
     # moving obstacles depend on time only: all their positions at once
     moving_at = layout.motion.positions_at(np.array([round(j * dt, 9) for j in range(n_ticks + 1)]))
     events: list[Event] = []
@@ -241,6 +243,10 @@ def run(
             log["D"][row] = decision.D
             log["branch"][row] = branch
             log["special"][row] = special
+            if decision.extra:
+                diag.log_extra(row, decision.extra, k)
+        if decision.snapshot:
+            diag.log_snapshot(k * dt, decision.snapshot, k)  # the time of row k, exactly
 
         k += 1
         prev_centers, prev_moving = centers, state.moving
@@ -264,8 +270,76 @@ def run(
         events=tuple(events),
         controller=controller if isinstance(controller, str) else type(controller).__name__,
         controller_seconds=controller_seconds,
+        extras=diag.extras(rows_used),
+        snapshots=diag.snapshots(),
         **arrays,
     )
+
+
+class _Diagnostics:
+    """The controller's ``Decision.extra`` and ``Decision.snapshot`` arrays, collected.
+
+    An extra's log (rows, N, ...) is allocated at its first appearance with the dtype
+    and shape given then, filled with NaN (zero for integer and bool dtypes) where a
+    tick gives none. Every later tick must give the same shape (values are cast to the
+    first dtype); a snapshot likewise keeps the shape of its first appearance.
+    """
+
+    def __init__(self, n_robots: int, rows: int, *, keep_snapshots: bool) -> None:
+        self.n = n_robots
+        self.rows = rows
+        self.keep_snapshots = keep_snapshots
+        self._extras: dict[str, np.ndarray] = {}
+        self._snap_t: dict[str, list[float]] = {}
+        self._snap_v: dict[str, list[np.ndarray]] = {}
+
+    def _checked(self, what: str, name: object, value: object, tick: int) -> np.ndarray:
+        if not isinstance(name, str):
+            raise TypeError(f"Decision.{what} keys must be str, got {name!r} at tick {tick}")
+        a = np.asarray(value)
+        if a.ndim == 0 or a.shape[0] != self.n:
+            raise ValueError(
+                f"Decision.{what}[{name!r}] has shape {a.shape} at tick {tick}; its leading "
+                f"dimension must be the number of robots, {self.n}"
+            )
+        return a
+
+    def log_extra(self, row: int, extra: Mapping[str, Any], tick: int) -> None:
+        for name, value in extra.items():
+            a = self._checked("extra", name, value, tick)
+            log = self._extras.get(name)
+            if log is None:
+                fill = np.nan if a.dtype.kind in "fc" else 0
+                log = self._extras[name] = np.full((self.rows, *a.shape), fill, dtype=a.dtype)
+            elif log.shape[1:] != a.shape:
+                raise ValueError(
+                    f"Decision.extra[{name!r}] has shape {a.shape} at tick {tick}, "
+                    f"{log.shape[1:]} before; an extra keeps its shape over the run"
+                )
+            log[row] = a
+
+    def log_snapshot(self, time: float, snapshot: Mapping[str, Any], tick: int) -> None:
+        if not self.keep_snapshots:
+            return
+        for name, value in snapshot.items():
+            a = self._checked("snapshot", name, value, tick)
+            values = self._snap_v.setdefault(name, [])
+            if values and values[0].shape != a.shape:
+                raise ValueError(
+                    f"Decision.snapshot[{name!r}] has shape {a.shape} at tick {tick}, "
+                    f"{values[0].shape} before; a snapshot keeps its shape over the run"
+                )
+            values.append(np.array(a, dtype=values[0].dtype if values else a.dtype))
+            self._snap_t.setdefault(name, []).append(time)
+
+    def extras(self, rows_used: int) -> dict[str, np.ndarray]:
+        return {name: log[:rows_used].copy() for name, log in self._extras.items()}
+
+    def snapshots(self) -> dict[str, SnapshotSeries]:
+        return {
+            name: SnapshotSeries(np.asarray(self._snap_t[name], dtype=float), np.stack(values))
+            for name, values in self._snap_v.items()
+        }
 
 
 def _sensing(

@@ -14,7 +14,7 @@ the log level.
 from __future__ import annotations
 
 from dataclasses import dataclass, field
-from typing import TYPE_CHECKING, Any
+from typing import TYPE_CHECKING, Any, NamedTuple
 
 import numpy as np
 from numpy.typing import NDArray
@@ -53,6 +53,67 @@ ARRAY_FIELDS: tuple[str, ...] = (
 )
 
 
+class SnapshotSeries(NamedTuple):
+    """Every snapshot a controller gave under one name (:attr:`Trajectory.snapshots`).
+
+    Attributes
+    ----------
+    t : (S,) time of the tick that gave each snapshot [s], increasing
+    values : (S, N, ...) the snapshots, stacked (shape and dtype as the controller gave)
+    """
+
+    t: NDArray[np.float64]
+    values: NDArray[Any]
+
+
+def odometry_to_world(
+    points: NDArray[np.float64], pose: NDArray[np.float64], odom: NDArray[np.float64]
+) -> NDArray[np.float64]:
+    """Points a robot placed in its odometry frame, moved to where they are relative to
+    the true robot.
+
+    A robot believes it is at ``odom``; a point it estimates in its odometry frame is,
+    in its belief, at some position relative to itself. This returns that position
+    relative to the robot's *true* pose: ``pose_xy + Rot(theta - theta_odom) (p -
+    odom_xy)``. With exact odometry (no encoder noise) it is the identity. The replay
+    and the animation draw a controller's diagnostics this way, so that a track sits on
+    the body it tracks whatever the drift.
+
+    Parameters
+    ----------
+    points : (..., P, 2) [units, odometry frame], where ``...`` are the leading dims
+        of ``pose`` (e.g. (T, N)); NaN stays NaN
+    pose : (..., 3) true axle-centre pose [x, y units; theta rad, world frame]
+    odom : (..., 3) the robot's odometry pose at the same time
+
+    Returns
+    -------
+    (..., P, 2) [units, world frame]
+    """
+    from fuzzynav import fpmath as fm
+
+    dth = pose[..., 2] - odom[..., 2]
+    c, s = fm.np_cos(dth)[..., None], fm.np_sin(dth)[..., None]
+    dx = points[..., 0] - odom[..., None, 0]
+    dy = points[..., 1] - odom[..., None, 1]
+    return np.stack(
+        [pose[..., None, 0] + c * dx - s * dy, pose[..., None, 1] + s * dx + c * dy], axis=-1
+    )
+
+
+def odometry_vectors_to_world(
+    vectors: NDArray[np.float64], pose: NDArray[np.float64], odom: NDArray[np.float64]
+) -> NDArray[np.float64]:
+    """Vectors (velocities) of the odometry frame turned like :func:`odometry_to_world`
+    turns points: ``Rot(theta - theta_odom) v``; shapes as there [any unit]."""
+    from fuzzynav import fpmath as fm
+
+    dth = pose[..., 2] - odom[..., 2]
+    c, s = fm.np_cos(dth)[..., None], fm.np_sin(dth)[..., None]
+    vx, vy = vectors[..., 0], vectors[..., 1]
+    return np.stack([c * vx - s * vy, s * vx + c * vy], axis=-1)
+
+
 @dataclass(frozen=True)
 class Event:
     """Something that happened to one robot at one time.
@@ -78,8 +139,9 @@ class Trajectory:
     Two trajectories are equal (``==``) when every field is: the scenario, config,
     seed, names and events, and every array exactly, element for element, with the
     same shape and dtype (NaN equals NaN, so a log equals a bit-identical copy of
-    itself). ``controller_seconds``, a measurement, is not compared. A trajectory is
-    not hashable (it holds arrays). Its repr is a one-line summary.
+    itself), the controller's diagnostics (``extras``, ``snapshots``) included.
+    ``controller_seconds``, a measurement, is not compared. A trajectory is not
+    hashable (it holds arrays). Its repr is a one-line summary.
 
     Attributes
     ----------
@@ -105,6 +167,15 @@ class Trajectory:
         (``fuzzy``, ``apf``, ...; a controller passed as an object: its class name)
     controller_seconds : wall time spent in the controller's ``step`` over the run [s]
         (a measurement, not part of the deterministic log)
+    extras : the controller's per-tick diagnostics (``Decision.extra``): name -> (T, N,
+        ...) array, row ``j`` what the controller gave at the tick of row ``j``; rows
+        where it gave none (the final row, always) are NaN, or zero for integer and
+        bool arrays. Empty for a controller that gives none (all built-in ones but
+        ``fuzzy-plus``). Frames and units are the controller's (``docs/controllers.md``)
+    snapshots : the controller's occasional diagnostics (``Decision.snapshot``): name ->
+        :class:`SnapshotSeries` ``(t (S,), values (S, N, ...))``, every snapshot given
+        (at every tick, logged or not; none in an outcomes-only log, ``log_every = 0``).
+        Empty for a controller that gives none
     """
 
     scenario: Scenario
@@ -130,6 +201,8 @@ class Trajectory:
     events: tuple[Event, ...] = field(default=())
     controller: str = "fuzzy"
     controller_seconds: float = field(default=float("nan"), compare=False)
+    extras: dict[str, NDArray[Any]] = field(default_factory=dict)
+    snapshots: dict[str, SnapshotSeries] = field(default_factory=dict)
 
     __hash__ = None  # type: ignore[assignment]
 
@@ -147,20 +220,42 @@ class Trajectory:
             or self.events != other.events
         ):
             return False
-        for name in ARRAY_FIELDS:
-            a, b = np.asarray(getattr(self, name)), np.asarray(getattr(other, name))
+        pairs = [(getattr(self, name), getattr(other, name)) for name in ARRAY_FIELDS]
+        if self.extras.keys() != other.extras.keys():
+            return False
+        pairs += [(a, other.extras[key]) for key, a in self.extras.items()]
+        if self.snapshots.keys() != other.snapshots.keys():
+            return False
+        for key, (t, values) in self.snapshots.items():
+            pairs += [(t, other.snapshots[key].t), (values, other.snapshots[key].values)]
+        for a_, b_ in pairs:
+            a, b = np.asarray(a_), np.asarray(b_)
             if a.dtype != b.dtype or not np.array_equal(a, b, equal_nan=a.dtype.kind in "fc"):
                 return False
         return True
 
     def __repr__(self) -> str:
-        """One line: scenario name, robots, rows, duration, seed and outcome."""
+        """One line: scenario name, robots, rows, duration, seed and outcome (and the
+        names of the controller's diagnostics, if it gave any)."""
         duration = float(self.t[-1]) if len(self.t) else 0.0
+        diag = ""
+        if self.extras:
+            diag += f", extras={','.join(self.extras)}"
+        if self.snapshots:
+            diag += f", snapshots={','.join(self.snapshots)}"
         return (
             f"Trajectory(scenario={self.scenario.name!r}, robots={self.n_robots}, "
             f"rows={len(self.t)}, duration={duration:g} s, seed={self.seed}, "
-            f"outcome={self.outcome()!r})"
+            f"outcome={self.outcome()!r}{diag})"
         )
+
+    def snapshot_index(self, name: str, time: float) -> int:
+        """Index into ``snapshots[name]`` of the latest snapshot at or before ``time``
+        [s]; -1 when there is none yet (or no snapshot of that name at all)."""
+        series = self.snapshots.get(name)
+        if series is None:
+            return -1
+        return int(np.searchsorted(series.t, time + 1e-9, side="right")) - 1
 
     def outcome(self) -> str:
         """How the robots ended, e.g. ``"2 arrived, 1 collided"`` (SPEC §10 outcomes).

@@ -8,9 +8,9 @@ other body's position.
 from __future__ import annotations
 
 import importlib
-from collections.abc import Callable
+from collections.abc import Callable, Mapping
 from dataclasses import dataclass
-from typing import Protocol
+from typing import Any, Protocol
 
 import numpy as np
 from numpy.typing import NDArray
@@ -78,6 +78,26 @@ class Decision:
     branch : (N,) int8 codes into :data:`fuzzynav.trajectory.BRANCHES`
     R, Phi, phi, Psi, D : (N,) diagnostics (see :class:`fuzzynav.trajectory.Trajectory`)
     special : (N,) int8 codes into :data:`fuzzynav.trajectory.SPECIAL_SITUATIONS`
+    extra : optional per-tick diagnostics, ``name -> (N, ...)`` array (leading dimension
+        one per robot, the rest of the shape and the dtype the same at every tick). The
+        simulator logs them on the logged rows into :attr:`Trajectory.extras
+        <fuzzynav.trajectory.Trajectory.extras>`; a tick may leave out a name (its row is
+        then NaN, or zero for integer and bool arrays). The replay and the animation
+        draw two names when present (see ``docs/controllers.md``):
+        ``"subgoal"`` (N, 2) [x, y units, odometry frame; NaN = none] and ``"tracks"``
+        (N, K, 5) [x, y units, vx, vy units/s, radius units; odometry frame; NaN rows =
+        empty slots].
+    snapshot : optional occasional diagnostics, ``name -> (N, ...)`` array, given on
+        some ticks only (larger arrays, e.g. an occupancy map); every snapshot is kept
+        with its tick's time in :attr:`Trajectory.snapshots
+        <fuzzynav.trajectory.Trajectory.snapshots>`. The animation draws a map given
+        as ``"map"`` (N, H, W) uint8 [0 free .. 255 occupied; row = y, column = x],
+        ``"map_origin"`` (N, 2) [units, odometry frame: the outer corner of cell
+        (0, 0), the one with the smallest x and y] and ``"map_cell"`` (N,) [cell side,
+        units].
+
+    The arrays of ``extra`` and ``snapshot`` are copied when logged, so a controller
+    may reuse its buffers.
     """
 
     command: FloatArray
@@ -88,6 +108,8 @@ class Decision:
     Psi: FloatArray
     D: FloatArray
     special: NDArray[np.int8]
+    extra: Mapping[str, NDArray[Any]] | None = None
+    snapshot: Mapping[str, NDArray[Any]] | None = None
 
 
 class Controller(Protocol):

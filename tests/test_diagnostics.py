@@ -1,0 +1,364 @@
+"""A controller's diagnostics (``Decision.extra``, ``Decision.snapshot``) from the tick
+loop to the Trajectory, the run folder, the replay page and the animation.
+
+The controller under test is a real one written here: the ``goal`` baseline, unchanged,
+plus diagnostics computed from what it observes: its sub-goal (the target), one fake
+track on the nearest echo point, an echo count and mask, and every 10 ticks an
+occupancy-like map of every echo point seen so far. The expected values are recomputed
+from the logged readings and odometry with plain loops.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+import shutil
+from pathlib import Path
+
+import numpy as np
+import pytest
+from hypothesis import given
+from hypothesis import strategies as st
+
+from fuzzynav.config import Config
+from fuzzynav.controllers.base import Decision, Observation
+from fuzzynav.controllers.baselines import GoalSeeker, body_pose, sensed_points
+from fuzzynav.errors import InputError
+from fuzzynav.reproducibility import log_digest
+from fuzzynav.runlog import SNAPSHOTS_FILE, load_run, save_run, trajectory_table
+from fuzzynav.scenario import Scenario
+from fuzzynav.sensors import SENSOR_BEARINGS_RAD
+from fuzzynav.simulate import run
+from fuzzynav.trajectory import (
+    SnapshotSeries,
+    Trajectory,
+    odometry_to_world,
+    odometry_vectors_to_world,
+)
+
+#: The map of the test controller: 2-unit cells over the 60 x 40 arena, origin (0, 0).
+CELL, H, W = 2.0, 20, 30
+UNKNOWN, OCCUPIED, FREE = 128, 255, 0
+SNAPSHOT_EVERY = 10
+K_TRACKS = 8
+TRACK_VELOCITY = (1.0, -0.5)  # [units/s], a fake constant estimate
+TRACK_RADIUS = 1.5  # [units]
+
+
+def scenario(time_limit: float = 12.0) -> Scenario:
+    """Two robots driving straight past two static disks and a moving one (no collision)."""
+    return Scenario(
+        name="diagnostics",
+        time_limit=time_limit,
+        arena={"width": 60, "height": 40},
+        robots=[
+            {"name": "A", "start": (5, 20), "target": (55, 20)},
+            {"name": "B", "start": (30, 4), "target": (30, 36)},
+        ],
+        static_obstacles=[
+            {"name": "S1", "center": (20, 28), "radius": 3},
+            {"name": "S2", "center": (40, 10), "radius": 2},
+        ],
+        moving_obstacles=[
+            {"name": "M1", "radius": 2, "vertices": [(50, 5), (50, 35)], "speeds": [0.5]}
+        ],
+    )
+
+
+class DiagnosedGoal:
+    """The ``goal`` controller, with diagnostics (see the module docstring)."""
+
+    def __init__(self, config: Config, *, bad: str = "") -> None:
+        self.config = config
+        self.inner = GoalSeeker(config)
+        self.bad = bad  # "rows": an extra with the wrong leading dimension; "shape": it changes
+
+    def reset(self, n_robots: int) -> None:
+        self.inner.reset(n_robots)
+        self.tick = 0
+        self.map = np.full((n_robots, H, W), UNKNOWN, dtype=np.uint8)
+
+    def step(self, obs: Observation) -> Decision:
+        d = self.inner.step(obs)
+        n = obs.odom.shape[0]
+        rho = self.config.sensors.range
+        centre, heading = body_pose(obs.odom, self.config.robot.axle_offset)
+        points, echo = sensed_points(centre, heading, obs.radius, obs.readings, rho)
+        tracks = np.full((n, K_TRACKS, 5), np.nan)
+        nearest = np.argmin(obs.readings, axis=1)
+        has = echo.any(axis=1)
+        tracks[has, 0, :2] = points[has, nearest[has]]
+        tracks[has, 0, 2:4] = TRACK_VELOCITY
+        tracks[has, 0, 4] = TRACK_RADIUS
+        extra = {
+            "subgoal": obs.target.copy(),
+            "tracks": tracks,
+            "n_echoes": echo.sum(axis=1),
+            "echo": echo,
+        }
+        if self.bad == "rows":
+            extra["subgoal"] = obs.target[:1]
+        if self.bad == "shape" and self.tick == 3:
+            extra["tracks"] = tracks[:, :4]
+        # the map: the robot's own cell free, every echo point seen so far occupied
+        for i in range(n):
+            for p in points[i, echo[i]]:
+                r, c = _cell(p)
+                if r is not None:
+                    self.map[i, r, c] = OCCUPIED
+            r, c = _cell(obs.odom[i, :2])
+            if r is not None:
+                self.map[i, r, c] = FREE
+        snapshot = None
+        if self.tick % SNAPSHOT_EVERY == 0:
+            snapshot = {
+                "map": self.map,  # the live buffer: the simulator must copy it
+                "map_origin": np.zeros((n, 2)),
+                "map_cell": np.full(n, CELL),
+            }
+        self.tick += 1
+        return dataclasses.replace(d, extra=extra, snapshot=snapshot)
+
+
+def _cell(p: np.ndarray) -> tuple[int | None, int | None]:
+    """Map cell (row = y, column = x) holding point p [units], or (None, None) outside."""
+    c, r = math.floor(p[0] / CELL), math.floor(p[1] / CELL)
+    return (r, c) if 0 <= r < H and 0 <= c < W else (None, None)
+
+
+# -- oracles: the diagnostics recomputed from the logged inputs with plain loops ------------
+
+
+def _echo_points(traj: Trajectory, j: int, i: int) -> list[tuple[float, float, float]]:
+    """(reading, x, y) of every echo of robot i at row j, on the beam axes [odometry frame]."""
+    x, y, th = traj.odom[j, i]
+    d = traj.config.robot.axle_offset
+    cx, cy = x + d * math.cos(th), y + d * math.sin(th)
+    r = traj.scenario.robots[i].radius
+    out = []
+    for s, reading in enumerate(traj.readings[j, i]):
+        if reading < traj.config.sensors.range:
+            a = th + SENSOR_BEARINGS_RAD[s]
+            reach = r + reading
+            out.append((reading, cx + reach * math.cos(a), cy + reach * math.sin(a)))
+    return out
+
+
+def _expected_track(traj: Trajectory, j: int, i: int) -> np.ndarray:
+    tracks = np.full((K_TRACKS, 5), np.nan)
+    echoes = _echo_points(traj, j, i)
+    if echoes:
+        _, x, y = min(echoes, key=lambda e: e[0])  # the first of equal readings, as argmin
+        tracks[0] = [x, y, *TRACK_VELOCITY, TRACK_RADIUS]
+    return tracks
+
+
+def _expected_map(traj: Trajectory, last_row: int, i: int) -> np.ndarray:
+    grid = np.full((H, W), UNKNOWN, dtype=np.uint8)
+    for j in range(last_row + 1):
+        for _, x, y in _echo_points(traj, j, i):
+            r, c = _cell(np.array([x, y]))
+            if r is not None:
+                grid[r, c] = OCCUPIED
+        r, c = _cell(traj.odom[j, i, :2])
+        if r is not None:
+            grid[r, c] = FREE
+    return grid
+
+
+# -- fixtures --------------------------------------------------------------------------------
+
+
+@pytest.fixture(scope="module")
+def plain() -> Trajectory:
+    return run(scenario(), controller="goal")
+
+
+@pytest.fixture(scope="module")
+def traj() -> Trajectory:
+    return run(scenario(), controller=DiagnosedGoal(Config()))
+
+
+@pytest.fixture(scope="module")
+def noisy() -> Trajectory:
+    """With encoder noise: odometry drifts from the true pose."""
+    cfg = Config().model_copy(
+        update={"robot": Config().robot.model_copy(update={"encoder_noise": 0.2})}
+    )
+    return run(scenario(), cfg, seed=4, controller=DiagnosedGoal(cfg))
+
+
+# -- the log ---------------------------------------------------------------------------------
+
+
+def test_existing_controllers_log_no_diagnostics(plain: Trajectory):
+    assert plain.extras == {} and plain.snapshots == {}
+    assert "extras" not in repr(plain) and "snapshots" not in repr(plain)
+    assert plain.snapshot_index("map", 5.0) == -1
+
+
+def test_diagnostics_change_nothing_else(traj: Trajectory, plain: Trajectory):
+    """The wrapped controller drives exactly as ``goal``: without its diagnostics, its log
+    equals (and hashes like) the plain run's."""
+    bare = dataclasses.replace(traj, extras={}, snapshots={})
+    assert bare == plain
+    assert log_digest(bare) == log_digest(plain)
+    assert traj != plain
+    assert log_digest(traj) != log_digest(plain)
+    assert "extras=subgoal,tracks,n_echoes,echo" in repr(traj)
+    assert "snapshots=map,map_origin,map_cell" in repr(traj)
+
+
+def test_extras_land_on_their_rows(traj: Trajectory):
+    rows, n = traj.t.shape[0], traj.n_robots
+    ex = traj.extras
+    assert set(ex) == {"subgoal", "tracks", "n_echoes", "echo"}
+    assert ex["subgoal"].shape == (rows, n, 2) and ex["subgoal"].dtype == np.float64
+    assert ex["tracks"].shape == (rows, n, K_TRACKS, 5)
+    assert ex["n_echoes"].dtype.kind == "i" and ex["echo"].dtype == np.bool_
+    targets = np.array([r.target for r in traj.scenario.robots])
+    np.testing.assert_array_equal(ex["subgoal"][:-1], np.broadcast_to(targets, (rows - 1, n, 2)))
+    # the final row has no decision: NaN for floats, zero for integers and bools
+    assert np.isnan(ex["subgoal"][-1]).all() and np.isnan(ex["tracks"][-1]).all()
+    assert not ex["n_echoes"][-1].any() and not ex["echo"][-1].any()
+    seen = 0
+    for j in range(rows - 1):
+        for i in range(n):
+            expected = _expected_track(traj, j, i)
+            np.testing.assert_allclose(ex["tracks"][j, i], expected, rtol=0, atol=1e-9)
+            echoes = len(_echo_points(traj, j, i))
+            assert ex["n_echoes"][j, i] == echoes
+            seen += echoes > 0
+    assert seen > 20  # the robots did see something
+
+
+def test_snapshots_are_kept_with_their_tick_times(traj: Trajectory):
+    n_dec = traj.t.shape[0] - 1  # ticks with a decision
+    ticks = np.arange(0, n_dec, SNAPSHOT_EVERY)
+    snaps = traj.snapshots
+    assert set(snaps) == {"map", "map_origin", "map_cell"}
+    for series in snaps.values():
+        np.testing.assert_array_equal(series.t, traj.t[ticks])
+    t, maps = snaps["map"]  # a (t, values) pair
+    assert maps.shape == (ticks.size, traj.n_robots, H, W) and maps.dtype == np.uint8
+    assert snaps["map_origin"].values.shape == (ticks.size, traj.n_robots, 2)
+    np.testing.assert_array_equal(snaps["map_cell"].values, CELL)
+    for s, k in enumerate(ticks):
+        for i in range(traj.n_robots):
+            np.testing.assert_array_equal(maps[s, i], _expected_map(traj, k, i))
+    assert (maps[-1] == OCCUPIED).sum() > (maps[0] == OCCUPIED).sum()  # the map grew
+    assert traj.snapshot_index("map", float(t[2])) == 2
+    assert traj.snapshot_index("map", float(t[2]) + 0.05) == 2
+    assert traj.snapshot_index("map", float(t[2]) - 0.05) == 1
+    assert traj.snapshot_index("map", -1.0) == -1
+
+
+def test_subsampled_logs_keep_extras_on_their_rows_and_every_snapshot(traj: Trajectory):
+    sub = run(scenario(), controller=DiagnosedGoal(Config()), log_every=4)
+    ticks = np.rint(sub.t / sub.dt).astype(int)
+    for name, a in sub.extras.items():
+        assert a.shape == (ticks.size, *traj.extras[name].shape[1:])
+        np.testing.assert_array_equal(a[:-1], traj.extras[name][ticks[:-1]])
+    assert sub.snapshots.keys() == traj.snapshots.keys()
+    for name, (t, values) in sub.snapshots.items():
+        np.testing.assert_array_equal(t, traj.snapshots[name].t)
+        np.testing.assert_array_equal(values, traj.snapshots[name].values)
+    outcomes = run(scenario(), controller=DiagnosedGoal(Config()), log_every=0)
+    assert outcomes.snapshots == {}
+    assert outcomes.extras["tracks"].shape[0] == 2
+    np.testing.assert_array_equal(outcomes.extras["tracks"][0], traj.extras["tracks"][0])
+
+
+def test_equality_sees_every_diagnostic(traj: Trajectory):
+    again = run(scenario(), controller=DiagnosedGoal(Config()))
+    assert again == traj and log_digest(again) == log_digest(traj)
+    tracks = traj.extras["tracks"].copy()
+    tracks[3, 0, 0, 0] += 1e-12
+    assert dataclasses.replace(traj, extras={**traj.extras, "tracks": tracks}) != traj
+    less = {k: v for k, v in traj.extras.items() if k != "echo"}
+    assert dataclasses.replace(traj, extras=less) != traj
+    t, maps = traj.snapshots["map"]
+    maps = maps.copy()
+    maps[1, 1, 0, 0] ^= 1
+    changed = {**traj.snapshots, "map": SnapshotSeries(t, maps)}
+    assert dataclasses.replace(traj, snapshots=changed) != traj
+    later = {**traj.snapshots, "map": SnapshotSeries(t + 0.1, traj.snapshots["map"].values)}
+    assert dataclasses.replace(traj, snapshots=later) != traj
+
+
+@pytest.mark.parametrize(
+    ("bad", "message"),
+    [
+        ("rows", r"Decision.extra\['subgoal'\] has shape \(1, 2\) at tick 0; its leading"),
+        ("shape", r"Decision.extra\['tracks'\] has shape \(2, 4, 5\) at tick 3, \(2, 8, 5\)"),
+    ],
+)
+def test_malformed_diagnostics_are_refused_naming_the_key(bad: str, message: str):
+    with pytest.raises(ValueError, match=message):
+        run(scenario(2.0), controller=DiagnosedGoal(Config(), bad=bad))
+
+
+# -- the run folder --------------------------------------------------------------------------
+
+
+def test_the_run_folder_keeps_extras_and_snapshots(traj: Trajectory, tmp_path: Path):
+    paths = save_run(traj, tmp_path / "run")
+    assert paths["snapshots"] == tmp_path / "run" / SNAPSHOTS_FILE
+    back = load_run(tmp_path / "run")
+    assert back == traj  # every extra and snapshot, exactly, with its dtype
+    for name, a in traj.extras.items():
+        assert back.extras[name].dtype == a.dtype and back.extras[name].shape == a.shape
+    for name, series in traj.snapshots.items():
+        assert back.snapshots[name].values.dtype == series.values.dtype
+    # the long table (to_frame's) has the extras as columns
+    columns = set(trajectory_table(back).column_names)
+    assert {"extra.subgoal", "extra.tracks", "extra.n_echoes", "extra.echo"} <= columns
+
+
+def test_a_run_without_diagnostics_writes_no_snapshot_file(plain: Trajectory, tmp_path: Path):
+    import pyarrow.parquet as pq
+
+    paths = save_run(plain, tmp_path / "run")
+    assert "snapshots" not in paths and not (tmp_path / "run" / SNAPSHOTS_FILE).exists()
+    schema = pq.read_schema(tmp_path / "run" / "log.parquet")
+    assert b"fuzzynav.extras" not in schema.metadata
+    assert not [c for c in schema.names if c.startswith("extra.")]
+    back = load_run(tmp_path / "run")
+    assert back == plain and back.extras == {} and back.snapshots == {}
+
+
+def test_a_snapshot_file_of_another_run_is_refused(traj: Trajectory, tmp_path: Path):
+    save_run(traj, tmp_path / "a")
+    save_run(traj, tmp_path / "b")
+    shutil.copy(tmp_path / "a" / SNAPSHOTS_FILE, tmp_path / "b" / SNAPSHOTS_FILE)
+    with pytest.raises(InputError, match="files of different runs"):
+        load_run(tmp_path / "b")
+
+
+# -- frames ----------------------------------------------------------------------------------
+
+
+@given(
+    st.lists(st.floats(-50, 50), min_size=6, max_size=6),
+    st.lists(st.floats(-50, 50), min_size=4, max_size=4),
+)
+def test_odometry_to_world_is_the_rigid_motion_from_belief_to_truth(a: list[float], p: list[float]):
+    """Odometry maps to the true pose, distances and bearings seen from the robot are kept."""
+    pose = np.array([a[0], a[1], a[2] / 10.0])
+    odom = np.array([a[3], a[4], a[5] / 10.0])
+    pts = np.array([[odom[0], odom[1]], [p[0], p[1]], [p[2], p[3]]])
+    out = odometry_to_world(pts[None], pose[None], odom[None])[0]
+    np.testing.assert_allclose(out[0], pose[:2], atol=1e-9)
+    for q, w in zip(pts[1:], out[1:], strict=True):
+        rel_o, rel_w = q - odom[:2], w - pose[:2]
+        assert math.hypot(*rel_w) == pytest.approx(math.hypot(*rel_o), abs=1e-9)
+        if math.hypot(*rel_o) > 1e-3:  # the bearing from the robot's heading
+            b_o = math.atan2(rel_o[1], rel_o[0]) - odom[2]
+            b_w = math.atan2(rel_w[1], rel_w[0]) - pose[2]
+            assert math.remainder(b_w - b_o, 2 * math.pi) == pytest.approx(0.0, abs=1e-6)
+    v = np.array([[p[0], p[1]]])
+    vw = odometry_vectors_to_world(v[None], pose[None], odom[None])[0, 0]
+    assert math.hypot(*vw) == pytest.approx(math.hypot(*v[0]), abs=1e-9)
+    # a vector is turned as the difference of two points is
+    two = odometry_to_world(np.array([[[0.0, 0.0], [p[0], p[1]]]]), pose[None], odom[None])[0]
+    np.testing.assert_allclose(vw, two[1] - two[0], atol=1e-9)
