@@ -10,10 +10,15 @@ from the logged readings and odometry with plain loops.
 
 from __future__ import annotations
 
+import base64
+import contextlib
 import dataclasses
+import io
 import math
 import shutil
+from collections.abc import Iterator
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 import pytest
@@ -24,6 +29,8 @@ from fuzzynav.config import Config
 from fuzzynav.controllers.base import Decision, Observation
 from fuzzynav.controllers.baselines import GoalSeeker, body_pose, sensed_points
 from fuzzynav.errors import InputError
+from fuzzynav.kinematics import body_center
+from fuzzynav.replay import FIELD_DECIMALS, decode_replay, replay_html, write_replay
 from fuzzynav.reproducibility import log_digest
 from fuzzynav.runlog import SNAPSHOTS_FILE, load_run, save_run, trajectory_table
 from fuzzynav.scenario import Scenario
@@ -45,22 +52,22 @@ TRACK_VELOCITY = (1.0, -0.5)  # [units/s], a fake constant estimate
 TRACK_RADIUS = 1.5  # [units]
 
 
-def scenario(time_limit: float = 12.0) -> Scenario:
-    """Two robots driving straight past two static disks and a moving one (no collision)."""
+def scenario(time_limit: float = 16.0) -> Scenario:
+    """Two robots driving straight past two static disks and a moving one; both arrive."""
     return Scenario(
         name="diagnostics",
         time_limit=time_limit,
         arena={"width": 60, "height": 40},
         robots=[
             {"name": "A", "start": (5, 20), "target": (55, 20)},
-            {"name": "B", "start": (30, 4), "target": (30, 36)},
+            {"name": "B", "start": (5, 5), "target": (55, 5)},
         ],
         static_obstacles=[
             {"name": "S1", "center": (20, 28), "radius": 3},
-            {"name": "S2", "center": (40, 10), "radius": 2},
+            {"name": "S2", "center": (35, 13), "radius": 2},
         ],
         moving_obstacles=[
-            {"name": "M1", "radius": 2, "vertices": [(50, 5), (50, 35)], "speeds": [0.5]}
+            {"name": "M1", "radius": 2, "vertices": [(50, 35), (50, 5)], "speeds": [0.5]}
         ],
     )
 
@@ -362,3 +369,189 @@ def test_odometry_to_world_is_the_rigid_motion_from_belief_to_truth(a: list[floa
     # a vector is turned as the difference of two points is
     two = odometry_to_world(np.array([[[0.0, 0.0], [p[0], p[1]]]]), pose[None], odom[None])[0]
     np.testing.assert_allclose(vw, two[1] - two[0], atol=1e-9)
+
+
+# -- the replay page -------------------------------------------------------------------------
+
+
+def test_the_replay_embeds_subgoal_and_tracks_where_the_robot_placed_them(noisy: Trajectory):
+    """With drifting odometry, each is placed relative to the true robot as the robot placed
+    it relative to its odometry pose: same distance, same bearing from the heading."""
+    data = decode_replay(replay_html(noisy, max_bytes=None))
+    rows, n = noisy.t.shape[0], noisy.n_robots
+    assert data.subgoal is not None and data.tracks is not None
+    assert data.subgoal.shape == (rows, n, 2) and data.tracks.shape == (rows, n, K_TRACKS, 5)
+    drift = np.abs(noisy.pose[:, :, :2] - noisy.odom[:, :, :2]).max()
+    assert drift > 0.05  # the odometry did drift, so the placement matters
+    step = 10.0 ** -FIELD_DECIMALS["subgoal"]
+    for j in range(0, rows - 1, 7):
+        for i in range(n):
+            pose, odom = noisy.pose[j, i], noisy.odom[j, i]
+            for shown, believed in [
+                (data.subgoal[j, i], noisy.extras["subgoal"][j, i]),
+                *[
+                    (data.tracks[j, i, s, :2], noisy.extras["tracks"][j, i, s, :2])
+                    for s in range(K_TRACKS)
+                    if np.isfinite(noisy.extras["tracks"][j, i, s, 0])
+                ],
+            ]:
+                rel_w, rel_o = shown - pose[:2], believed - odom[:2]
+                assert math.hypot(*rel_w) == pytest.approx(math.hypot(*rel_o), abs=2 * step)
+                b_w = math.atan2(rel_w[1], rel_w[0]) - pose[2]
+                b_o = math.atan2(rel_o[1], rel_o[0]) - odom[2]
+                assert abs(math.remainder(b_w - b_o, 2 * math.pi)) < 2 * step / math.hypot(*rel_o)
+            tracks = noisy.extras["tracks"][j, i]
+            empty = np.isnan(tracks[:, 0])
+            assert np.isnan(data.tracks[j, i][empty]).all()
+            np.testing.assert_allclose(  # speeds and radii are kept
+                np.hypot(*data.tracks[j, i][~empty, 2:4].T),
+                np.hypot(*tracks[~empty, 2:4].T),
+                atol=2 * step,
+            )
+            np.testing.assert_allclose(data.tracks[j, i][~empty, 4], TRACK_RADIUS, atol=step)
+
+
+def test_a_replay_without_diagnostics_embeds_none(plain: Trajectory):
+    data = decode_replay(replay_html(plain))
+    assert data.subgoal is None and data.tracks is None
+    assert "subgoal" not in data.meta["payload"]["fields"]
+
+
+def test_a_misshapen_diagnostic_is_refused_by_the_replay(traj: Trajectory):
+    bad = dataclasses.replace(traj, extras={"tracks": traj.extras["tracks"][..., :4]})
+    with pytest.raises(ValueError, match=r"extras\['tracks'\] has shape .* \(T, N, K, 5\)"):
+        replay_html(bad)
+
+
+CHROMIUM = Path("/usr/bin/chromium")
+CHROMIUM_ARGS = ["--headless=new", "--no-sandbox", "--disable-gpu", "--no-first-run"]
+
+
+def _browser_missing() -> str | None:
+    if not CHROMIUM.is_file():
+        return f"{CHROMIUM} is missing (scripts/install-test-deps.sh)"
+    try:
+        import playwright.sync_api  # noqa: F401
+    except ImportError as exc:
+        return f"Playwright for Python is missing ({exc})"
+    return None
+
+
+@pytest.fixture(scope="module")
+def browser() -> Iterator[Any]:
+    missing = _browser_missing()
+    if missing:
+        pytest.skip(missing)
+    from playwright.sync_api import sync_playwright
+
+    with sync_playwright() as p:
+        b = p.chromium.launch(executable_path=str(CHROMIUM), args=CHROMIUM_ARGS)
+        yield b
+        b.close()
+
+
+@contextlib.contextmanager
+def _page(browser: Any, path: Path) -> Iterator[Any]:
+    """The page at ``path``, loaded; fails on any console error or request elsewhere."""
+    context = browser.new_context(viewport={"width": 1280, "height": 800}, device_scale_factor=1)
+    errors: list[str] = []
+    requests: list[str] = []
+    try:
+        page = context.new_page()
+        page.on("console", lambda m: m.type in ("error", "warning") and errors.append(m.text))
+        page.on("pageerror", lambda exc: errors.append(str(exc)))
+        page.on("request", lambda req: requests.append(req.url))
+        page.goto(path.as_uri())
+        page.evaluate("window.fuzzynavReplay.ready")
+        yield page
+        assert not errors, errors
+        assert requests == [path.as_uri()], requests
+    finally:
+        context.close()
+
+
+def _pixels(page: Any, points: list[tuple[float, float]]) -> list[tuple[int, ...]]:
+    """RGBA of the view canvas at world points [units] (from its PNG: repeated
+    ``getImageData`` calls make Chromium warn)."""
+    from PIL import Image
+
+    url = page.evaluate("document.getElementById('view').toDataURL('image/png')")
+    image = Image.open(io.BytesIO(base64.b64decode(url.split(",", 1)[1]))).convert("RGBA")
+    left, top = page.evaluate(
+        "(() => { const r = document.getElementById('view').getBoundingClientRect();"
+        " return [r.left, r.top]; })()"
+    )
+    out = []
+    for x, y in points:
+        px, py = page.evaluate(f"window.fuzzynavReplay.worldToScreen({x}, {y})")
+        out.append(image.getpixel((math.floor(px - left), math.floor(py - top))))
+    return out
+
+
+def _clear_track_row(traj: Trajectory, i: int) -> int:
+    """A row where robot i has a track whose centre is 6+ units from every robot."""
+    centres = body_center(traj.pose.reshape(-1, 3), traj.config.robot.axle_offset)
+    centres = centres.reshape(*traj.pose.shape[:2], 2)
+    for j in range(20, traj.t.shape[0] - 1):
+        x = traj.extras["tracks"][j, i, 0, :2]
+        if np.isfinite(x).all() and np.hypot(*(centres[j] - x).T).min() > 6:
+            return j
+    raise AssertionError("no row with a clear track")
+
+
+def test_clicking_a_robot_shows_its_tracks_and_subgoal(
+    browser: Any, traj: Trajectory, tmp_path: Path
+):
+    """The hook reports what is drawn; the pixels differ from those of the same page made
+    without the diagnostics, at the same row with the same robot selected."""
+    path, bare_path = tmp_path / "replay.html", tmp_path / "bare.html"
+    write_replay(traj, path)
+    write_replay(dataclasses.replace(traj, extras={}), bare_path)
+    i = 0
+    k = _clear_track_row(traj, i)
+    track = traj.extras["tracks"][k, i, 0]
+    subgoal = traj.extras["subgoal"][k, i]
+    probe = [(float(track[0]), float(track[1])), (float(subgoal[0]), float(subgoal[1]))]
+    with _page(browser, bare_path) as page:
+        page.evaluate(f"window.fuzzynavReplay.setTick({k})")
+        page.evaluate(f"window.fuzzynavReplay.selectRobot({i})")
+        bare = _pixels(page, probe)
+    with _page(browser, path) as page:
+        legend = page.locator("#legend").inner_text()
+        assert "track" in legend and "sub-goal" in legend
+        assert page.evaluate(f"window.fuzzynavReplay.setTick({k})") == k
+        unselected = _pixels(page, probe)
+        assert page.evaluate("window.fuzzynavReplay.diagnostics()") is None
+        centre = body_center(traj.pose[k], traj.config.robot.axle_offset)[i]
+        x, y = page.evaluate(f"window.fuzzynavReplay.worldToScreen({centre[0]}, {centre[1]})")
+        page.mouse.click(x, y)
+        assert page.evaluate("window.fuzzynavReplay.selected()") == i
+        shown = page.evaluate("window.fuzzynavReplay.diagnostics()")
+        step = 10.0 ** -FIELD_DECIMALS["tracks"]
+        np.testing.assert_allclose(shown["subgoal"], subgoal, atol=step / 2 + 1e-9)
+        assert len(shown["tracks"]) == 1  # the one slot filled, the 7 NaN ones not drawn
+        np.testing.assert_allclose(shown["tracks"][0], track, atol=step / 2 + 1e-9)
+        selected = _pixels(page, probe)
+        assert selected[0] != bare[0]  # the track's disk is filled
+        assert selected[1] != bare[1]  # the sub-goal's marker covers the target
+        assert page.locator("#diag").inner_text() == (
+            f"controller: 1 track, sub-goal ({subgoal[0]:.2f}, {subgoal[1]:.2f})"
+        )
+        # the other robot: its own diagnostics
+        page.evaluate("window.fuzzynavReplay.selectRobot(1)")
+        other = page.evaluate("window.fuzzynavReplay.diagnostics()")
+        np.testing.assert_allclose(other["subgoal"], traj.extras["subgoal"][k, 1], atol=step)
+        assert len(other["tracks"]) == int(np.isfinite(traj.extras["tracks"][k, 1, :, 0]).sum())
+        # deselected: nothing drawn, the frame as before
+        page.evaluate("window.fuzzynavReplay.selectRobot(-1)")
+        assert _pixels(page, probe) == unselected
+
+
+def test_a_page_without_diagnostics_draws_none(browser: Any, plain: Trajectory, tmp_path: Path):
+    path = tmp_path / "plain.html"
+    write_replay(plain, path)
+    with _page(browser, path) as page:
+        assert "track" not in page.locator("#legend").inner_text()
+        page.evaluate("window.fuzzynavReplay.selectRobot(0)")
+        assert page.evaluate("window.fuzzynavReplay.diagnostics()") is None
+        assert page.locator("#diag").is_hidden()

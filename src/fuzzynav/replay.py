@@ -23,6 +23,14 @@ rounded to the shown digits. Non-finite values of non-delta fields use reserved
 codes (``NaN`` = type minimum, ``-inf`` = minimum + 1, ``+inf`` = maximum). A
 field whose codes do not fit ``int32`` is stored unquantised as ``float64``.
 
+A controller's diagnostics are embedded when the log has them (see
+``docs/controllers.md``): ``extras["subgoal"]`` (T, N, 2) as the field ``subgoal`` and
+``extras["tracks"]`` (T, N, K, 5) as ``tracks``, both moved from the robot's odometry
+frame to where they lie relative to the true robot
+(:func:`~fuzzynav.trajectory.odometry_to_world`; velocities turned alike, radii kept).
+Clicking a robot then also draws its tracks (circles of their radius, velocity arrows
+of one second) and its sub-goal (a marker, and a line from the robot).
+
 Row ``k`` of the log covers ``[t[k], t[k + 1])`` (``t[k] + dt`` for the last row; see
 :mod:`fuzzynav.trajectory`: a log may hold only every k-th tick); the page shows row
 ``k`` while its clock is in that interval, labels it with its tick ``t[k] / dt``, and
@@ -62,10 +70,17 @@ from numpy.typing import NDArray
 from fuzzynav import __version__
 from fuzzynav.runlog import atomic_open
 from fuzzynav.sensors import SENSOR_BEARINGS_DEG
-from fuzzynav.trajectory import BRANCHES, SPECIAL_SITUATIONS, Trajectory
+from fuzzynav.trajectory import (
+    BRANCHES,
+    SPECIAL_SITUATIONS,
+    Trajectory,
+    odometry_to_world,
+    odometry_vectors_to_world,
+)
 
 __all__ = [
     "DEFAULT_MAX_BYTES",
+    "DIAGNOSTICS",
     "FIELD_DECIMALS",
     "FORMAT",
     "FORMAT_VERSION",
@@ -97,7 +112,13 @@ FIELD_DECIMALS: dict[str, int] = {
     "D": 2,
     "clearance": 2,
     "obstacles": 2,
+    "subgoal": 2,
+    "tracks": 2,
 }
+
+#: Names of :attr:`Trajectory.extras <fuzzynav.trajectory.Trajectory.extras>` the page
+#: draws, and the per-robot shape each must have (None: any length).
+DIAGNOSTICS: dict[str, tuple[int | None, ...]] = {"subgoal": (2,), "tracks": (None, 5)}
 
 #: Fields stored as differences along time (always finite).
 _DELTA_FIELDS = frozenset({"position", "heading", "obstacles"})
@@ -165,7 +186,36 @@ def _series(traj: Trajectory, rows: NDArray[np.intp]) -> dict[str, NDArray[np.fl
         "D": traj.D[rows],
         "clearance": traj.clearance[rows],
         "obstacles": traj.obstacles[rows],
-    }
+    } | _diagnostics(traj, rows)
+
+
+def _diagnostics(traj: Trajectory, rows: NDArray[np.intp]) -> dict[str, NDArray[np.float64]]:
+    """The sub-goal (K, N, 2) and tracks (K, N, P, 5) at ``rows``, if the log has them,
+    moved from the odometry frame to the true robot's (see the module docstring)."""
+    out: dict[str, NDArray[np.float64]] = {}
+    for name, shape in DIAGNOSTICS.items():
+        a = traj.extras.get(name)
+        if a is None:
+            continue
+        fits = a.ndim == 2 + len(shape) and all(
+            want is None or got == want for got, want in zip(a.shape[2:], shape, strict=True)
+        )
+        if not fits or a.dtype.kind not in "fiu":
+            want = ", ".join("K" if w is None else str(w) for w in ("T", "N", *shape))
+            raise ValueError(
+                f"extras[{name!r}] has shape {a.shape} and dtype {a.dtype}; the replay "
+                f"draws a numeric ({want}) array"
+            )
+        a = np.asarray(a[rows], dtype=np.float64)
+        pose, odom = traj.pose[rows], traj.odom[rows]
+        if name == "subgoal":
+            out[name] = odometry_to_world(a[:, :, None, :], pose, odom)[:, :, 0]
+        else:
+            moved = a.copy()
+            moved[..., 0:2] = odometry_to_world(a[..., 0:2], pose, odom)
+            moved[..., 2:4] = odometry_vectors_to_world(a[..., 2:4], pose, odom)
+            out[name] = moved
+    return out
 
 
 def _pack(traj: Trajectory, rows: NDArray[np.intp]) -> tuple[bytes, dict[str, Any]]:
@@ -419,6 +469,10 @@ class ReplayData:
     branch : (K, N) codes into :data:`~fuzzynav.trajectory.BRANCHES`
     special : (K, N) codes into :data:`~fuzzynav.trajectory.SPECIAL_SITUATIONS`
     obstacles : (K, M, 2) [units, world frame]
+    subgoal : (K, N, 2) the controller's sub-goal [units, placed relative to the true
+        robot as it is to the odometry pose; NaN = none], or None when the log has none
+    tracks : (K, N, P, 5) the controller's tracks [x, y units; vx, vy units/s; radius
+        units; placed like ``subgoal``; NaN rows = empty slots], or None
     """
 
     meta: dict[str, Any]
@@ -437,6 +491,8 @@ class ReplayData:
     branch: NDArray[np.uint8]
     special: NDArray[np.uint8]
     obstacles: NDArray[np.float64]
+    subgoal: NDArray[np.float64] | None = None
+    tracks: NDArray[np.float64] | None = None
 
 
 def _script_text(page: str, element_id: str) -> str:

@@ -6,7 +6,8 @@
 // robot's left. Row k of the log covers [t[k], t[k] + dt).
 //
 // Test hook: window.fuzzynavReplay = {ready, setTick(k), tick(), selectRobot(i),
-// panelValues(), worldToScreen(x, y), ...} (trajectory rows, world coordinates).
+// panelValues(), diagnostics(), worldToScreen(x, y), ...} (trajectory rows, world
+// coordinates).
 (function () {
   "use strict";
 
@@ -494,6 +495,89 @@
     }
   }
 
+  // The selected robot's own view, when its controller logged one: its tracks (circles of
+  // their radius at their positions, velocity arrows of ARROW_SECONDS) and its sub-goal
+  // (a diamond, and a dashed line from the robot). Placed relative to the true robot as the
+  // robot placed them relative to its odometry pose (done in fuzzynav/replay.py).
+  const DIAG = "#7c3aed";
+  const ARROW_SECONDS = 1;
+
+  // {subgoal: [x, y] | null, tracks: [[x, y, vx, vy, r], ...]} of robot i at row k
+  function diagnosticsOf(k, i) {
+    let subgoal = null;
+    const tracks = [];
+    if (F.subgoal) {
+      const j = (k * N + i) * 2;
+      const x = F.subgoal.v[j], y = F.subgoal.v[j + 1];
+      if (Number.isFinite(x) && Number.isFinite(y)) subgoal = [x, y];
+    }
+    if (F.tracks) {
+      const P = F.tracks.shape[2];
+      for (let s = 0; s < P; s++) {
+        const j = ((k * N + i) * P + s) * 5;
+        const row = Array.from(F.tracks.v.subarray(j, j + 5));
+        if (Number.isFinite(row[0]) && Number.isFinite(row[1])) tracks.push(row);
+      }
+    }
+    return { subgoal, tracks };
+  }
+
+  function arrow(x0, y0, x1, y1, head) {
+    const len = Math.hypot(x1 - x0, y1 - y0);
+    if (len < 1) return;
+    const ux = (x1 - x0) / len, uy = (y1 - y0) / len;
+    const h = Math.min(head, len);
+    ctx.beginPath();
+    ctx.moveTo(x0, y0);
+    ctx.lineTo(x1 - ux * h * 0.6, y1 - uy * h * 0.6);
+    ctx.stroke();
+    ctx.beginPath();
+    ctx.moveTo(x1, y1);
+    ctx.lineTo(x1 - ux * h - uy * h * 0.5, y1 - uy * h + ux * h * 0.5);
+    ctx.lineTo(x1 - ux * h + uy * h * 0.5, y1 - uy * h - ux * h * 0.5);
+    ctx.closePath();
+    ctx.fill();
+  }
+
+  function drawDiagnostics(i) {
+    const d = diagnosticsOf(S.k, i);
+    ctx.strokeStyle = DIAG;
+    ctx.fillStyle = DIAG;
+    for (const [x, y, vx, vy, r] of d.tracks) {
+      const X = sx(x), Y = sy(y);
+      ctx.beginPath();
+      ctx.arc(X, Y, Math.max(2, (Number.isFinite(r) ? r : 0) * S.view.scale), 0, 2 * Math.PI);
+      ctx.fillStyle = "rgba(124,58,237,0.22)";
+      ctx.fill();
+      ctx.lineWidth = 1.5;
+      ctx.stroke();
+      ctx.fillStyle = DIAG;
+      if (Number.isFinite(vx) && Number.isFinite(vy)) {
+        ctx.lineWidth = 1.8;
+        arrow(X, Y, sx(x + vx * ARROW_SECONDS), sy(y + vy * ARROW_SECONDS), 7);
+      }
+    }
+    if (d.subgoal) {
+      const p = robotPose(i);
+      const X = sx(d.subgoal[0]), Y = sy(d.subgoal[1]);
+      ctx.setLineDash([6, 4]);
+      ctx.lineWidth = 1.5;
+      ctx.beginPath();
+      ctx.moveTo(sx(p.x), sy(p.y));
+      ctx.lineTo(X, Y);
+      ctx.stroke();
+      ctx.setLineDash([]);
+      const m = 7;
+      ctx.beginPath();
+      ctx.moveTo(X, Y - m); ctx.lineTo(X + m, Y); ctx.lineTo(X, Y + m); ctx.lineTo(X - m, Y);
+      ctx.closePath();
+      ctx.fill();
+      ctx.strokeStyle = "#ffffff";
+      ctx.lineWidth = 1.2;
+      ctx.stroke();
+    }
+  }
+
   function drawRobots() {
     const k = S.k;
     for (let i = 0; i < N; i++) {
@@ -569,6 +653,7 @@
     drawPaths();
     if (S.sel >= 0) drawSensorsInWorld(S.sel);
     drawMovingObstacles();
+    if (S.sel >= 0) drawDiagnostics(S.sel);
     drawRobots();
     drawScaleBar();
     updateDom();
@@ -857,6 +942,13 @@
       $("value-theta").textContent = formatField(F.heading, j);
       $("value-vL").textContent = formatField(F.wheels, j * 2);
       $("value-vR").textContent = formatField(F.wheels, j * 2 + 1);
+      if (F.subgoal || F.tracks) {
+        const d = diagnosticsOf(k, i);
+        $("diag-tracks").textContent = `${d.tracks.length} track${d.tracks.length === 1 ? "" : "s"}`;
+        $("diag-subgoal").textContent = d.subgoal
+          ? `(${formatField(F.subgoal, j * 2)}, ${formatField(F.subgoal, j * 2 + 1)})`
+          : "none";
+      }
       drawPolar(i);
     }
     drawWheels(i);
@@ -939,6 +1031,9 @@
     const bodies = [["static", "static"], ["moving", "moving"], ["path", "obstacle path"]];
     if (sc.polygon_obstacles.length) bodies.push(["polygon", "polygon"]);
     if (sc.walls.length) bodies.push(["wall", "wall"]);
+    if (F.tracks) bodies.push(["track", "track (selected robot)"]);
+    if (F.subgoal) bodies.push(["subgoal", "sub-goal (selected robot)"]);
+    $("diag").hidden = !(F.tracks || F.subgoal);
     for (const [cls, txt] of bodies) {
       const it = document.createElement("span");
       it.className = "item";
@@ -1190,6 +1285,10 @@
     selected: () => S.sel,
     /** Text of the panel's #value-* elements, keyed by the part after "value-". */
     panelValues,
+    /** What is drawn of the selected robot's diagnostics at the shown row (world
+     * coordinates: {subgoal: [x, y] | null, tracks: [[x, y, vx, vy, r], ...]}), or null
+     * when no robot is selected or the log has none. */
+    diagnostics: () => (S.sel < 0 || !(F.subgoal || F.tracks) ? null : diagnosticsOf(S.k, S.sel)),
     /** World point [units] to client (viewport) pixel coordinates, and back. */
     worldToScreen(x, y) {
       const r = canvas.getBoundingClientRect();
