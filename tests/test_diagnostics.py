@@ -24,12 +24,15 @@ import numpy as np
 import pytest
 from hypothesis import given
 from hypothesis import strategies as st
+from matplotlib.backends.backend_agg import FigureCanvasAgg
+from matplotlib.figure import Figure
 
 from fuzzynav.config import Config
 from fuzzynav.controllers.base import Decision, Observation
 from fuzzynav.controllers.baselines import GoalSeeker, body_pose, sensed_points
 from fuzzynav.errors import InputError
 from fuzzynav.kinematics import body_center
+from fuzzynav.plot.animate import Animator, MapError
 from fuzzynav.replay import FIELD_DECIMALS, decode_replay, replay_html, write_replay
 from fuzzynav.reproducibility import log_digest
 from fuzzynav.runlog import SNAPSHOTS_FILE, load_run, save_run, trajectory_table
@@ -555,3 +558,142 @@ def test_a_page_without_diagnostics_draws_none(browser: Any, plain: Trajectory, 
         page.evaluate("window.fuzzynavReplay.selectRobot(0)")
         assert page.evaluate("window.fuzzynavReplay.diagnostics()") is None
         assert page.locator("#diag").is_hidden()
+
+
+# -- the animation ---------------------------------------------------------------------------
+
+
+def _animator(traj: Trajectory, **kwargs: Any) -> Animator:
+    """An animator without beams (so that the map is seen plainly) on an Agg figure."""
+    fig = Figure(figsize=(6.0, 4.4), dpi=60)
+    FigureCanvasAgg(fig)
+    return Animator(traj, fig.add_subplot(), beams=False, colorbar=False, **kwargs)
+
+
+def _pixel(anim: Animator, frame: np.ndarray, x: float, y: float) -> np.ndarray:
+    """RGB of ``frame`` (a render of ``anim``) at world point (x, y) [units]."""
+    px, py = anim.artists.ax.transData.transform((x, y))
+    return frame[frame.shape[0] - 1 - int(py), int(px), :3].astype(int)
+
+
+def _open_cells(traj: Trajectory, s: int, i: int, value: int) -> list[tuple[float, float]]:
+    """Centres [units] of the map cells of ``value`` in snapshot s of robot i that lie
+    clear of every body and label at that time, and of the robots' trails and the
+    obstacle paths (so that nothing is drawn over them)."""
+    k = int(np.flatnonzero(traj.t == traj.snapshots["map"].t[s])[0])
+    centres = body_center(traj.pose[k], traj.config.robot.axle_offset)
+    # a robot and its label; an obstacle (a moving one with its label)
+    bodies = [(c, r.radius + 7) for c, r in zip(centres, traj.scenario.robots, strict=True)]
+    bodies += [(np.array(o.center), o.radius + 1.5) for o in traj.scenario.static_obstacles]
+    bodies += [
+        (traj.obstacles[k, m], o.radius + 6) for m, o in enumerate(traj.scenario.moving_obstacles)
+    ]
+    out = []
+    for r, c in zip(*np.nonzero(traj.snapshots["map"].values[s, i] == value), strict=True):
+        p = np.array([(c + 0.5) * CELL, (r + 0.5) * CELL])
+        near_path = min(abs(p[1] - 20), abs(p[1] - 5), abs(p[0] - 50)) < 1.5  # trails, M1's
+        if not near_path and all(np.hypot(*(p - b)) > rad for b, rad in bodies):
+            out.append((float(p[0]), float(p[1])))
+    return out
+
+
+def test_the_animation_draws_the_robots_map_under_the_scene(traj: Trajectory):
+    s = 8
+    t = float(traj.snapshots["map"].t[s])
+    with_map = _animator(traj, map_robot="A")
+    plain = _animator(traj)
+    a, b = with_map.render(t).copy(), plain.render(t).copy()
+    occupied = _open_cells(traj, s, 0, OCCUPIED)
+    unknown = _open_cells(traj, s, 0, UNKNOWN)[::25]
+    assert occupied and unknown
+    for x, y in occupied + unknown:
+        assert (_pixel(with_map, a, x, y) != _pixel(plain, b, x, y)).any(), (x, y)
+    # occupied cells are darker than unknown ones; outside the map nothing changed
+    dark = np.mean([_pixel(with_map, a, x, y).sum() for x, y in occupied])
+    grey = np.mean([_pixel(with_map, a, x, y).sum() for x, y in unknown])
+    assert dark < grey - 60
+    x0 = with_map.artists.ax.get_xlim()[0]
+    assert x0 < -1.0  # a margin left of the arena (and of the map)
+    np.testing.assert_array_equal(_pixel(with_map, a, x0 / 2, 20.0), _pixel(plain, b, x0 / 2, 20))
+    assert with_map.artists.ax.get_xlim() == plain.artists.ax.get_xlim()  # the map moved no limit
+    assert "A's map" in [h.get_text() for h in with_map.artists.legend.get_texts()]
+
+
+def test_the_map_shown_is_the_latest_snapshot_at_or_before_the_frame(traj: Trajectory):
+    anim = _animator(traj, map_robot="B")
+    t_snap, maps = traj.snapshots["map"]
+    for s in (0, 3, len(t_snap) - 1):
+        for t in (float(t_snap[s]), float(t_snap[s]) + 0.05):
+            anim.update(t)
+            image = anim.artists.map
+            assert image is not None and image.get_visible()
+            np.testing.assert_array_equal(image.get_array(), maps[s, 1])
+    # the fast render (cached background) gives the pixels of a full draw, also when the
+    # map changes from one frame to the next
+    frames = []
+    for t in (t_snap[2] + 0.05, t_snap[3] - 0.05, t_snap[3], t_snap[3] + 0.05):
+        fast = anim.render(float(t)).copy()
+        anim.canvas.draw()
+        np.testing.assert_array_equal(fast, np.asarray(anim.canvas.buffer_rgba()))
+        frames.append(fast)
+    assert (frames[1] != frames[2]).any()
+
+
+def test_the_map_is_placed_where_the_robot_believes_it_is(noisy: Trajectory):
+    """Corner (0, 0) of the map goes where the odometry origin lies relative to the robot."""
+    anim = _animator(noisy, map_robot="A")
+    k = noisy.t.shape[0] - 2
+    anim.update(float(noisy.t[k]))
+    image = anim.artists.map
+    s = noisy.snapshot_index("map", float(noisy.t[k]))
+    origin = noisy.snapshots["map_origin"].values[s, 0]
+    h, w = noisy.snapshots["map"].values.shape[2:]
+    corners = np.array([[0.0, 0.0], [w, h]])  # cell units
+    believed = origin + CELL * corners  # odometry frame
+    expected = odometry_to_world(believed[None], noisy.pose[k, :1], noisy.odom[k, :1])[0]
+    data_to_screen = anim.artists.ax.transData
+    np.testing.assert_allclose(
+        image.get_transform().transform(corners), data_to_screen.transform(expected), atol=1e-6
+    )
+    assert np.abs(expected - believed).max() > 0.05  # the drift moved it
+
+
+def test_asking_for_a_map_the_log_lacks_is_one_clear_error(plain: Trajectory, traj: Trajectory):
+    with pytest.raises(MapError, match=r"the log has no map: its controller 'goal' gave no map"):
+        _animator(plain, map_robot="A")
+    with pytest.raises(MapError, match=r"no robot 'Z'; the robots are A, B"):
+        _animator(traj, map_robot="Z")
+    no_cells = {k: v for k, v in traj.snapshots.items() if k != "map_cell"}
+    with pytest.raises(MapError, match="gave no map_cell snapshot"):
+        _animator(dataclasses.replace(traj, snapshots=no_cells), map_robot=0)
+
+
+def test_fuzzynav_animate_map(
+    traj: Trajectory, plain: Trajectory, tmp_path: Path, capsys: pytest.CaptureFixture[str]
+):
+    from PIL import Image
+
+    from fuzzynav.cli import main
+    from fuzzynav.plot.animate import frame_times
+
+    save_run(traj, tmp_path / "diag")
+    save_run(plain, tmp_path / "plain")
+    gif = tmp_path / "map.gif"
+    args = ["-o", str(gif), "-q", "--fps", "1", "--speed", "3"]
+    assert main(["animate", str(tmp_path / "diag"), "--map", "A", *args]) == 0
+    with Image.open(gif) as image:
+        assert image.n_frames == len(frame_times(traj, 1, 3.0))
+        image.seek(1)
+        with_map = np.asarray(image.convert("RGB")).copy()
+    assert main(["animate", str(tmp_path / "diag"), *args]) == 0
+    with Image.open(gif) as image:
+        image.seek(1)
+        assert (np.asarray(image.convert("RGB")) != with_map).any()
+    capsys.readouterr()
+    for run_dir, robot, phrase in [
+        ("plain", "A", "--map: the log has no map: its controller 'goal' gave no map"),
+        ("diag", "Z", "--map: no robot 'Z'; the robots are A, B"),
+    ]:
+        assert main(["animate", str(tmp_path / run_dir), "--map", robot, "-o", str(gif)]) == 2
+        err = capsys.readouterr().err
+        assert len(err.strip().splitlines()) == 1 and phrase in err, err

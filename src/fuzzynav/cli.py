@@ -248,21 +248,34 @@ def cmd_run(args: argparse.Namespace) -> int:
     return 0 if metrics["success"] else 1
 
 
-def _animate(traj: Any, path: Path, fps: int, speed: float, quiet: bool) -> int:
+def _animate(
+    traj: Any,
+    path: Path,
+    fps: int,
+    speed: float,
+    quiet: bool,
+    map_robot: str | None = None,
+    source: str | None = None,
+) -> int:
     import matplotlib
 
     matplotlib.use("Agg")
-    from fuzzynav.plot.animate import save_animation
+    from fuzzynav.plot.animate import MapError, map_robot_index, save_animation
 
     if path.suffix.lower() not in (".gif", ".mp4"):
         raise InputError(str(path), "-o", "the animation must be a .gif or an .mp4 file")
+    if map_robot is not None:
+        try:
+            map_robot_index(traj, map_robot)
+        except MapError as err:
+            raise InputError(source, "--map", str(err)) from None
     bar = ProgressBar(
         f"rendering {path.name}",
         enabled=not quiet,
         amount="{task.completed:.0f}/{task.total:.0f} frames",
     )
     try:
-        return save_animation(traj, path, fps=fps, speed=speed, progress=bar)
+        return save_animation(traj, path, fps=fps, speed=speed, progress=bar, map_robot=map_robot)
     finally:
         bar.close()
 
@@ -279,7 +292,7 @@ def cmd_animate(args: argparse.Namespace) -> int:
     run_dir = Path(args.run_dir)
     traj = load_run(run_dir)
     out = Path(args.out) if args.out else run_dir / "run.gif"
-    n = _animate(traj, out, args.fps, args.speed, args.quiet)
+    n = _animate(traj, out, args.fps, args.speed, args.quiet, args.map, str(run_dir))
     _console(args.quiet).print(f"wrote {out} ({n} frames at {args.fps} fps, {args.speed}x)")
     return 0
 
@@ -634,6 +647,12 @@ def build_parser() -> argparse.ArgumentParser:
         type=_positive,
         default=1.0,
         help="simulated seconds per second of video (default: %(default)s)",
+    )
+    an.add_argument(
+        "--map",
+        metavar="ROBOT",
+        help="draw this robot's occupancy map under the scene (the latest map its controller "
+        "logged at or before each frame; e.g. fuzzy-plus)",
     )
     an.add_argument("--quiet", "-q", action="store_true", help="no progress bar")
     an.set_defaults(func=cmd_animate)

@@ -209,7 +209,10 @@ def _read_extras(
 def _snapshot_table(traj: Trajectory) -> pa.Table:
     """One row per (name, snapshot, robot): the name, the time, the robot, the bytes of
     its (...) array (little-endian)."""
-    names, times, robots, data = [], [], [], []
+    names: list[np.ndarray] = []
+    times: list[np.ndarray] = []
+    robots: list[np.ndarray] = []
+    data: list[bytes] = []
     n = traj.n_robots
     for k, (t, values) in enumerate(traj.snapshots.values()):
         v = np.ascontiguousarray(values, dtype=values.dtype.newbyteorder("<"))

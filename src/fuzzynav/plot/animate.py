@@ -12,6 +12,13 @@ Time convention (see :mod:`fuzzynav.trajectory`): row ``k`` of the log describes
 the instant ``t[k]`` and holds over ``[t[k], t[k] + dt)``, so the frame at time
 ``t`` shows row ``k = max{k : t[k] <= t}`` (:func:`frame_row`).
 
+Optionally (``map_robot``) a frame also shows one robot's occupancy map, as its
+controller logged it (``Trajectory.snapshots["map"]``, with ``"map_origin"`` and
+``"map_cell"``; see ``docs/controllers.md``): the latest snapshot at or before the
+frame's row, under the scene, in grey from white (0, free) to black (255, occupied),
+placed relative to the true robot as the robot placed it relative to its odometry
+pose (:func:`~fuzzynav.trajectory.odometry_to_world`).
+
 The background (arena, obstacles, paths, targets) is drawn by
 :func:`fuzzynav.plot.run.path_graph`, whose robot-specific artists are removed, so
 both figures share one look. :class:`Animator` builds the artists once and then
@@ -46,10 +53,12 @@ from matplotlib.cm import ScalarMappable
 from matplotlib.collections import PolyCollection
 from matplotlib.colors import Normalize, to_rgba
 from matplotlib.figure import Figure
+from matplotlib.image import AxesImage
 from matplotlib.layout_engine import LayoutEngine, PlaceHolderLayoutEngine
 from matplotlib.lines import Line2D
 from matplotlib.patches import Circle, FancyArrow, Patch
 from matplotlib.patheffects import withStroke
+from matplotlib.transforms import Affine2D
 from numpy.typing import ArrayLike, NDArray
 
 from fuzzynav.plot.run import (
@@ -78,8 +87,10 @@ __all__ = [
     "BEAM_CMAP",
     "BRANCH_COLORS",
     "BRANCH_LABELS",
+    "MAP_KEYS",
     "Animator",
     "FrameArtists",
+    "MapError",
     "auto_times",
     "beam_colorbar",
     "beam_polygons",
@@ -89,6 +100,7 @@ __all__ = [
     "frame_row",
     "frame_times",
     "make_animator",
+    "map_robot_index",
     "oa_entries",
     "obstacle_headings",
     "save_animation",
@@ -115,6 +127,14 @@ MIN_BEAM_HALF_ANGLE = 1.5  # [deg] a thinner beam (beta = 0 is a ray) is drawn t
 _ARC_POINTS = 6  # vertices per arc of a beam wedge
 #: Time tolerance when looking up rows, as a fraction of dt (frame times are j * speed / fps).
 _ROW_TOLERANCE = 1e-6
+
+#: The snapshots a robot's map is drawn from: cells (N, H, W) [0 free .. 255 occupied;
+#: row = y, column = x], the outer corner of cell (0, 0) (N, 2) [units, odometry frame],
+#: the cell side (N,) [units].
+MAP_KEYS: tuple[str, str, str] = ("map", "map_origin", "map_cell")
+MAP_CMAP = "Greys"  # 0 (free) white .. 255 (occupied) black
+MAP_ALPHA = 0.55
+MAP_ZORDER = 0.4  # under the arena's outline, the walls and every body
 
 if len(BRANCH_COLORS) != len(BRANCHES) or len(BRANCH_LABELS) != len(BRANCHES):
     raise RuntimeError("BRANCH_COLORS / BRANCH_LABELS must have one entry per branch code")
@@ -430,6 +450,7 @@ class FrameArtists:
     clock: Text | None = None
     legend: Legend | None = None
     colorbar: Colorbar | None = None
+    map: AxesImage | None = None
 
     @property
     def dynamic(self) -> list[Artist]:
@@ -444,14 +465,15 @@ class FrameArtists:
 
 
 def frame_legend_handles(
-    traj: Trajectory, *, beams: bool = True, ncol: int = 5
+    traj: Trajectory, *, beams: bool = True, ncol: int = 5, map_robot: str | None = None
 ) -> list[Line2D | Patch]:
     """Legend entries of a frame, ordered for a legend of ``ncol`` columns.
 
     The first row holds the branch colours (:data:`BRANCH_COLORS`); the rows below
     the robots' trails, the target, the obstacles (static disks, polygons, walls and
-    moving obstacles, each only when the scenario has some) and the beams without echo. The
-    list is in matplotlib's column-major legend order, padded with blank entries.
+    moving obstacles, each only when the scenario has some), the beams without echo and,
+    with ``map_robot`` (a robot's name), its map. The list is in matplotlib's
+    column-major legend order, padded with blank entries.
     """
     branch: list[Line2D | Patch] = [
         Patch(facecolor=c, edgecolor="0.3", label=lab)
@@ -478,6 +500,8 @@ def frame_legend_handles(
         other.append(Line2D([], [], color=MOVING_COLOR, ls="--", lw=1.0, label="… its path"))
     if beams:
         other.append(Patch(facecolor=NO_ECHO_RGBA[:3], alpha=0.25, label="beam: no echo"))
+    if map_robot is not None:
+        other.append(Patch(facecolor="0.5", alpha=MAP_ALPHA, label=f"{map_robot}'s map"))
     ncol = max(ncol, len(branch))
     rows = [branch, *(other[r : r + ncol] for r in range(0, len(other), ncol))]
     blank = Line2D([], [], ls="none", label=" ")
@@ -502,6 +526,44 @@ def beam_colorbar(
     cbar.set_label("sensor reading [units]")
     cbar.set_alpha(BEAM_ALPHA)
     return cbar
+
+
+class MapError(ValueError):
+    """A robot's map was asked for but the log has none (or no such robot)."""
+
+
+def map_robot_index(traj: Trajectory, robot: str | int) -> int:
+    """The index of ``robot`` (a name, or an index) whose map ``traj`` can draw.
+
+    Raises
+    ------
+    MapError
+        No such robot, or the log has no map snapshots (:data:`MAP_KEYS`), or they
+        do not have the documented shapes; the message is one line.
+    """
+    names = traj.robot_names
+    if isinstance(robot, str):
+        if robot not in names:
+            raise MapError(f"no robot {robot!r}; the robots are {', '.join(names)}")
+        i = names.index(robot)
+    else:
+        i = int(robot)
+        if not 0 <= i < len(names):
+            raise MapError(f"no robot {robot}; there are {len(names)}")
+    missing = [key for key in MAP_KEYS if key not in traj.snapshots]
+    if missing:
+        raise MapError(
+            f"the log has no map: its controller {traj.controller!r} gave no "
+            f"{'/'.join(missing)} snapshot"
+        )
+    n = len(names)
+    (_, cells), (_, origin), (_, cell) = (traj.snapshots[key] for key in MAP_KEYS)
+    if cells.ndim != 4 or origin.shape[1:] != (n, 2) or cell.shape[1:] != (n,):
+        raise MapError(
+            f"the map snapshots have shapes {cells.shape}, {origin.shape}, {cell.shape}; "
+            f"expected (S, {n}, H, W), (S, {n}, 2), (S, {n})"
+        )
+    return i
 
 
 class Animator:
@@ -530,6 +592,9 @@ class Animator:
         Decimals of the clock [s].
     title : str, optional
         Axes title; default: the scenario name.
+    map_robot : str or int, optional
+        Draw this robot's occupancy map under the scene (see the module docstring);
+        raises :class:`MapError` when the log has none.
 
     Examples
     --------
@@ -550,7 +615,9 @@ class Animator:
         clock: bool = True,
         clock_decimals: int = 1,
         title: str | None = None,
+        map_robot: str | int | None = None,
     ) -> None:
+        self._map_robot = None if map_robot is None else map_robot_index(traj, map_robot)
         own_figure = ax is None
         if ax is None:
             import matplotlib.pyplot as plt
@@ -580,7 +647,7 @@ class Animator:
         self._range = float(traj.config.sensors.range)
         self._cmap = ScalarMappable(norm=_beam_norm(traj), cmap=BEAM_CMAP)
         self._background: object | None = None
-        self._background_key: tuple[float, float, float] | None = None
+        self._background_key: tuple[object, ...] | None = None
         self._redraw: list[Artist] = []
         self._layout_engine: LayoutEngine | None = None
 
@@ -597,6 +664,10 @@ class Animator:
         bg.collisions = None
         art = FrameArtists(ax=ax, background=bg)
         stroke = [withStroke(linewidth=2.5, foreground="white")]
+        self._map_index = -2  # the snapshot shown (-1: none yet)
+        self._map_affine = Affine2D()
+        if self._map_robot is not None:
+            art.map = self._new_map_image(ax)
 
         if beams:
             verts = np.zeros((n * N_SENSORS, 2 * _ARC_POINTS, 2))
@@ -635,7 +706,8 @@ class Animator:
             )  # fmt: skip
         fig = ax.get_figure()
         assert isinstance(fig, Figure)
-        handles = frame_legend_handles(traj, beams=beams, ncol=5)
+        map_name = None if self._map_robot is None else traj.robot_names[self._map_robot]
+        handles = frame_legend_handles(traj, beams=beams, ncol=5, map_robot=map_name)
         style = {"ncol": 5, "fontsize": "small", "frameon": False, "columnspacing": 1.2}
         if legend == "axes":
             art.legend = ax.legend(
@@ -650,6 +722,49 @@ class Animator:
             a.set_in_layout(False)  # moving labels must not move the axes between frames
         self.artists = art
         self.time: float | None = None
+
+    def _new_map_image(self, ax: Axes) -> AxesImage:
+        """The map's image, in cell units moved by ``self._map_affine`` (set per frame),
+        so that a new origin, cell size or drift changes no extent and no axes limit."""
+        cells = self.traj.snapshots["map"].values
+        h, w = cells.shape[2:]
+        limits, aspect = (ax.get_xlim(), ax.get_ylim()), ax.get_aspect()
+        auto = ax.get_autoscalex_on(), ax.get_autoscaley_on()
+        image = ax.imshow(
+            np.zeros((h, w)), cmap=MAP_CMAP, vmin=0, vmax=255, alpha=MAP_ALPHA,
+            origin="lower", extent=(0.0, float(w), 0.0, float(h)), interpolation="nearest",
+            zorder=MAP_ZORDER, transform=self._map_affine + ax.transData, visible=False,
+        )  # fmt: skip
+        image.set_in_layout(False)
+        ax.set_xlim(*limits[0])
+        ax.set_ylim(*limits[1])
+        ax.set_aspect(aspect)
+        ax.set_autoscalex_on(auto[0])
+        ax.set_autoscaley_on(auto[1])
+        return image
+
+    def _update_map(self, k: int) -> None:
+        """Show the robot's latest map snapshot at or before row ``k``."""
+        image, i = self.artists.map, self._map_robot
+        if image is None or i is None:
+            return
+        traj, when = self.traj, float(self._t[k])
+        s = traj.snapshot_index("map", when)
+        so, sc = traj.snapshot_index("map_origin", when), traj.snapshot_index("map_cell", when)
+        if min(s, so, sc) < 0:
+            image.set_visible(False)
+            return
+        if s != self._map_index:
+            image.set_data(np.asarray(traj.snapshots["map"].values[s, i], dtype=float))
+            self._map_index = s
+        ox, oy = (float(v) for v in traj.snapshots["map_origin"].values[so, i])
+        cell = float(traj.snapshots["map_cell"].values[sc, i])
+        px, py, th = (float(v) for v in self._pose[k, i])
+        qx, qy, tho = (float(v) for v in np.asarray(traj.odom[k, i], dtype=float))
+        # cells -> odometry frame -> relative to the odometry pose -> the true pose
+        self._map_affine.clear().scale(cell).translate(ox - qx, oy - qy).rotate(th - tho)
+        self._map_affine.translate(px, py)
+        image.set_visible(True)
 
     # ------------------------------------------------------------------ updating
 
@@ -693,6 +808,7 @@ class Animator:
             art.beams.set_facecolor(colors)  # type: ignore[arg-type]
         if art.clock is not None:
             art.clock.set_text(f"t = {t:.{self.clock_decimals}f} s")
+        self._update_map(k)
         self.time = float(t)
         return art
 
@@ -718,8 +834,12 @@ class Animator:
             )
         return canvas
 
-    def _cache_background(self, canvas: FigureCanvasAgg) -> None:
-        """Draw the figure without the moving artists (and whatever lies above them)."""
+    def _cache_background(self, canvas: FigureCanvasAgg, *, relayout: bool = True) -> None:
+        """Draw the figure without the moving artists (and whatever lies above them).
+
+        ``relayout=False`` (the map changed, not the canvas): keep the frozen layout
+        and draw only once.
+        """
         ax = self.artists.ax
         dynamic = self.artists.dynamic
         lowest = min((a.get_zorder() for a in dynamic), default=np.inf)
@@ -738,13 +858,14 @@ class Animator:
         fig = canvas.figure
         # Lay the figure out once with everything visible, then freeze that layout, so
         # the background and the moving artists share one set of transforms.
-        if self._layout_engine is not None:
-            fig.set_layout_engine(self._layout_engine)
-        canvas.draw()
-        engine = fig.get_layout_engine()
-        if engine is not None and not isinstance(engine, PlaceHolderLayoutEngine):
-            self._layout_engine = engine
-            fig.set_layout_engine("none")
+        if relayout:
+            if self._layout_engine is not None:
+                fig.set_layout_engine(self._layout_engine)
+            canvas.draw()
+            engine = fig.get_layout_engine()
+            if engine is not None and not isinstance(engine, PlaceHolderLayoutEngine):
+                self._layout_engine = engine
+                fig.set_layout_engine("none")
         hidden = [a for a in self._redraw if a.get_visible()]
         for a in hidden:
             a.set_visible(False)
@@ -754,7 +875,18 @@ class Animator:
             for a in hidden:
                 a.set_visible(True)
         self._background = canvas.copy_from_bbox(fig.bbox)
-        self._background_key = (*canvas.get_width_height(), fig.dpi)
+        self._background_key = self._frame_key(canvas)
+
+    def _frame_key(self, canvas: FigureCanvasAgg) -> tuple[object, ...]:
+        """What the cached background depends on: the canvas size and, with a map, the
+        snapshot shown and where (the map is part of the background, which is redrawn
+        when either changes)."""
+        key: tuple[object, ...] = (*canvas.get_width_height(), canvas.figure.dpi)
+        image = self.artists.map
+        if image is not None:
+            place = np.round(self._map_affine.get_matrix(), 9).tobytes()
+            key += (image.get_visible(), self._map_index, place)
+        return key
 
     def render(self, t: float) -> NDArray[np.uint8]:
         """Update to time ``t`` [s] and draw the frame; the figure needs an Agg canvas.
@@ -764,7 +896,8 @@ class Animator:
         canvas size changes), draws the figure once without the moving artists and
         caches the pixels; every call restores them and draws only the moving
         artists (and any static ones above them), which gives the same pixels as a
-        full draw.
+        full draw. A robot's map (``map_robot``) belongs to the background, which is
+        drawn again whenever the map shown, or its placement, changes.
 
         Returns
         -------
@@ -773,9 +906,11 @@ class Animator:
         """
         canvas = self._canvas()
         self.update(t)
-        key = (*canvas.get_width_height(), canvas.figure.dpi)
-        if self._background is None or key != self._background_key:
+        key, cached = self._frame_key(canvas), self._background_key
+        if self._background is None or cached is None or key[:3] != cached[:3]:
             self._cache_background(canvas)
+        elif key != cached:  # only the map changed
+            self._cache_background(canvas, relayout=False)
         canvas.restore_region(self._background)
         renderer = canvas.get_renderer()
         for a in self._redraw:
@@ -795,6 +930,7 @@ def draw_frame(
     colorbar: bool = True,
     clock: bool = True,
     title: str | None = None,
+    map_robot: str | int | None = None,
 ) -> FrameArtists:
     """Draw the world at simulated time ``t`` [s] (log row :func:`frame_row` ``(traj.t, t)``).
 
@@ -806,7 +942,7 @@ def draw_frame(
         Simulated time [s].
     ax : matplotlib.axes.Axes, optional
         Where to draw; default: a new pyplot figure.
-    trail, beams, legend, colorbar, clock, title
+    trail, beams, legend, colorbar, clock, title, map_robot
         As for :class:`Animator`.
 
     Returns
@@ -817,7 +953,7 @@ def draw_frame(
     """
     anim = Animator(
         traj, ax, trail=trail, beams=beams, legend=legend, colorbar=colorbar, clock=clock,
-        title=title,
+        title=title, map_robot=map_robot,
     )  # fmt: skip
     return anim.update(t)
 
@@ -832,6 +968,7 @@ def make_animator(
     figsize: tuple[float, float] = ANIMATION_FIGSIZE,
     trail: float | None = None,
     clock_decimals: int = 1,
+    map_robot: str | int | None = None,
 ) -> Animator:
     """An :class:`Animator` on a new pyplot-free Agg figure whose pixel size is even.
 
@@ -844,14 +981,19 @@ def make_animator(
     figsize : (float, float), optional
         Size [in]; rounded so that width and height in pixels are even (needed by
         yuv420p video).
-    trail, clock_decimals
+    trail, clock_decimals, map_robot
         As for :class:`Animator`.
     """
     w, h = (2 * max(1, round(s * dpi / 2)) for s in figsize)
     fig = Figure(figsize=(w / dpi, h / dpi), dpi=dpi, layout="constrained")
     FigureCanvasAgg(fig)
     return Animator(
-        traj, fig.add_subplot(), trail=trail, clock_decimals=clock_decimals, legend="figure"
+        traj,
+        fig.add_subplot(),
+        trail=trail,
+        clock_decimals=clock_decimals,
+        legend="figure",
+        map_robot=map_robot,
     )
 
 
@@ -867,6 +1009,7 @@ def save_animation(
     dpi: float = 100,
     trail: float | None = None,
     progress: ProgressCallback | None = None,
+    map_robot: str | int | None = None,
 ) -> int:
     """Write an animation of the run as GIF (Pillow) or MP4 (imageio-ffmpeg), by suffix.
 
@@ -893,6 +1036,9 @@ def save_animation(
         Length of the robots' trails [s]; default the whole path so far.
     progress : callable, optional
         ``progress(done, total)`` after each frame (``done`` = 1 .. ``total``).
+    map_robot : str or int, optional
+        Draw this robot's occupancy map under the scene (:class:`Animator`); raises
+        :class:`MapError` before anything is rendered when the log has none.
 
     Returns
     -------
@@ -910,7 +1056,9 @@ def save_animation(
     if kind not in (".gif", ".mp4"):
         raise ValueError(f"unsupported animation format {path.suffix!r}: use .gif or .mp4")
     times = frame_times(traj, fps, speed)
-    anim = make_animator(traj, dpi=dpi, trail=trail, clock_decimals=_clock_decimals(times))
+    anim = make_animator(
+        traj, dpi=dpi, trail=trail, clock_decimals=_clock_decimals(times), map_robot=map_robot
+    )
     total = len(times)
 
     def frames():
