@@ -325,6 +325,29 @@ def test_the_run_folder_keeps_extras_and_snapshots(traj: Trajectory, tmp_path: P
     assert {"extra.subgoal", "extra.tracks", "extra.n_echoes", "extra.echo"} <= columns
 
 
+def test_any_name_dtype_and_shape_survives_the_run_folder(plain: Trajectory, tmp_path: Path):
+    """The storage is generic: scalars, empty trailing shapes, small and big-endian dtypes."""
+    rows, n = plain.t.shape[0], plain.n_robots
+    rng = np.random.default_rng(5)
+    extras = {
+        "a scalar": np.arange(rows * n, dtype=np.int16).reshape(rows, n),
+        "none yet": np.zeros((rows, n, 0, 5)),
+        "f32": rng.random((rows, n, 3, 2)).astype(np.float32),
+        "big-endian": rng.random((rows, n, 2)).astype(">f8"),
+    }
+    snapshots = {
+        "empty": SnapshotSeries(np.array([0.0, 0.5]), np.zeros((2, n, 0), np.float32)),
+        "flags": SnapshotSeries(np.array([0.3]), rng.random((1, n, 4, 4)) < 0.5),
+    }
+    traj = dataclasses.replace(plain, extras=extras, snapshots=snapshots)
+    save_run(traj, tmp_path / "run")
+    back = load_run(tmp_path / "run")
+    assert back == dataclasses.replace(
+        traj, extras={**extras, "big-endian": extras["big-endian"].astype("=f8")}
+    )
+    assert back.extras["f32"].dtype == np.float32 and back.snapshots["flags"].values.dtype == bool
+
+
 def test_a_run_without_diagnostics_writes_no_snapshot_file(plain: Trajectory, tmp_path: Path):
     import pyarrow.parquet as pq
 

@@ -35,6 +35,7 @@ from __future__ import annotations
 
 import contextlib
 import json
+import math
 import os
 import re
 import shutil
@@ -180,9 +181,12 @@ def _layout_json(arrays: dict[str, np.ndarray], skip: int) -> bytes:
 def _per_row_column(a: np.ndarray) -> pa.Array:
     """(rows, ...) as an Arrow column: plain for (rows,), else a fixed-size list of the
     flattened rest."""
+    a = a.astype(a.dtype.newbyteorder("="), copy=False)  # Arrow takes native byte order only
     if a.ndim == 1:
         return pa.array(a)
     size = int(np.prod(a.shape[1:]))
+    if size == 0:  # e.g. (rows, 0, 5): Arrow has no empty fixed-size list; the shape says all
+        return pa.nulls(a.shape[0], pa.int8())
     return pa.FixedSizeListArray.from_arrays(pa.array(a.reshape(-1)), size)
 
 
@@ -201,7 +205,11 @@ def _read_extras(
     extras = {}
     for name, spec in json.loads(meta.get(_EXTRAS, b"{}")).items():
         dtype = np.dtype(spec["dtype"]).newbyteorder("=")
-        values = _column_values(table.column(_EXTRA_PREFIX + name))
+        column = table.column(_EXTRA_PREFIX + name)
+        if math.prod(spec["shape"]) == 0:
+            extras[name] = np.zeros((t_rows, n, *spec["shape"]), dtype=dtype)
+            continue
+        values = _column_values(column)
         extras[name] = values.astype(dtype).reshape(t_rows, n, *spec["shape"])
     return extras
 
