@@ -296,6 +296,25 @@ def test_equality_sees_every_diagnostic(traj: Trajectory):
     assert dataclasses.replace(traj, snapshots=later) != traj
 
 
+class HugeExtra:
+    """``goal`` with an extra of 40 MB a tick (a broadcast view: nothing is allocated)."""
+
+    def __init__(self, config: Config) -> None:
+        self.inner = GoalSeeker(config)
+
+    def reset(self, n_robots: int) -> None:
+        self.inner.reset(n_robots)
+
+    def step(self, obs: Observation) -> Decision:
+        huge = np.broadcast_to(np.zeros(1, dtype=np.uint8), (2, 20_000_000))
+        return dataclasses.replace(self.inner.step(obs), extra={"huge": huge})
+
+
+def test_an_extra_too_large_for_memory_is_refused_before_it_is_allocated():
+    with pytest.raises(ValueError, match=r"Decision.extra\['huge'\] of 40000000 bytes a tick"):
+        run(scenario(300.0), controller=HugeExtra(Config()))
+
+
 @pytest.mark.parametrize(
     ("bad", "message"),
     [

@@ -309,6 +309,13 @@ class _Diagnostics:
             a = self._checked("extra", name, value, tick)
             log = self._extras.get(name)
             if log is None:
+                if self.rows * a.nbytes > MAX_LOG_BYTES:
+                    raise ValueError(
+                        f"Decision.extra[{name!r}] of {a.nbytes} bytes a tick would take "
+                        f"{self.rows * a.nbytes / 1024**3:.1f} GiB over {self.rows} rows, more "
+                        f"than {MAX_LOG_BYTES / 1024**3:.0f}; log every k-th tick "
+                        "(--log-every) or give it as a snapshot"
+                    )
                 fill = np.nan if a.dtype.kind in "fc" else 0
                 log = self._extras[name] = np.full((self.rows, *a.shape), fill, dtype=a.dtype)
             elif log.shape[1:] != a.shape:
