@@ -125,7 +125,7 @@ _FORBIDDEN_GENERATOR = (
 ).split()
 
 
-@pytest.mark.parametrize("config", ["default", "noisy"])
+@pytest.mark.parametrize("config", ["default", "noisy", "noisy-fix"])
 def test_a_run_calls_no_cpu_dependent_math(config, monkeypatch):
     from fuzzynav.io import load_config, load_scenario
     from fuzzynav.simulate import run
@@ -161,6 +161,8 @@ _SIM_PATH = [
     "simulate.py",
     "families.py",
     "mapping.py",
+    "localisation.py",
+    "perception.py",
     "controllers",
     "fuzzy",
 ]

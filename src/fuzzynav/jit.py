@@ -160,11 +160,26 @@ KERNELS: dict[str, Kernel] = {
             0.5,
         ),
         Kernel("fuzzynav.fuzzy.fast", "infer_rows", "F2, RF1, RI1, B1, F2", 15.1),
+        # perception (segments and tracks, for controllers that track bodies)
+        Kernel(
+            "fuzzynav.perception",
+            "_update_kernel",
+            "F2, F1, F1, F2, B1, f8, f8, F1, RF1, RI1, F3, F4, F2, I2, I2, I2, I2, I1, B2, B2,"
+            " B2, I1, F3, F4, F2, F2, B2, I2, F2, F2, I2, I2, I2",
+            22.4,
+        ),
+        Kernel(
+            "fuzzynav.perception",
+            "_segment_kernel",
+            "F2, F1, F1, F2, B1, f8, F1, RF1, RI1, I1, F3, F4, F2, F2, B2, I2, F2, F2, I2",
+            1.4,
+        ),
+        Kernel("fuzzynav.perception", "_moving_kernel", "F3, F4, B2, B2, B2, I2, f8, f8, B2", 0.6),
         # the occupancy map and planner (fuzzynav.mapping), for a controller that maps
         # (seconds: CPU time on the reference VM under load, fpmath's sincos included)
         Kernel(
             "fuzzynav.mapping",
-            "_update_kernel",
+            "_map_update_kernel",
             "S3, I2, F2, F1, F1, F2, f8, B2, B1, F1, F1, I1, I1, f8, f8, f8, i8, i8, i8, i8, f8,"
             " i8, i8, H3, I2, I1, S2",
             8.0,
@@ -189,6 +204,8 @@ KERNELS: dict[str, Kernel] = {
         Kernel("fuzzynav.fpmath", "sin", "f8", 0.3),
         # and the Gaussian noise of sensors and encoders
         Kernel("fuzzynav.fpmath", "_box_muller", "F1, F1", 0.5),
+        # the pose filter (fuzzynav.localisation), for controllers that use it
+        Kernel("fuzzynav.localisation", "filter_step", "F2, F3, F2, F2, F2, f8, f8, f8", 2.0),
     )
 }
 

@@ -687,7 +687,7 @@ def _bresenham(
 
 
 @njit(**JIT)
-def _update_kernel(
+def _map_update_kernel(
     grid: NDArray[np.int8],
     origin: IntArray,
     centre: FloatArray,
@@ -1134,7 +1134,7 @@ class OccupancyMap:
         act = (
             np.ones(n, dtype=np.bool_) if active is None else _vector(active, n, "active", np.bool_)
         )
-        _update_kernel(
+        _map_update_kernel(
             self.logodds, self.origin, c, th, r, rd, float(rho), sk, act, _BEAR_COS, _BEAR_SIN,
             _LEFT, _RIGHT, self._beta_cos, self._beta_sin, float(p.cell_size), p.l_free,
             p.l_occ, p.l_min, p.l_max, float(p.free_stop), p.scroll_margin, p.occ_threshold,

@@ -10,15 +10,19 @@ Each tick of ``dt`` (SPEC §7), for all robots at once:
 
 Randomness: a run builds ``numpy.random.SeedSequence(seed)`` and spawns one child
 per robot, which spawns one stream for its sensors and one for its encoders, so
-adding a robot does not shift the other robots' streams.
+adding a robot does not shift the other robots' streams. The optional position fix
+(``config.sensors.position_fix``) draws from a third stream of each robot's child
+(:func:`_fix_streams`), which leaves the first two as they were.
 """
 
 from __future__ import annotations
 
 import time as _time
-from collections.abc import Callable
+from collections.abc import Callable, Mapping
+from typing import Any
 
 import numpy as np
+from numpy.typing import NDArray
 
 from fuzzynav import fpmath as fm
 from fuzzynav.config import Config
@@ -28,8 +32,10 @@ from fuzzynav.kinematics import advance
 from fuzzynav.scenario import Scenario
 from fuzzynav.sensors import _RANGE_MARGIN, N_SENSORS, SENSOR_BEARINGS_RAD, read_sensors
 from fuzzynav.spatial import check_bodies, noiseless_readings
-from fuzzynav.trajectory import ARRIVED, COLLIDED, Event, Trajectory
+from fuzzynav.trajectory import ARRIVED, COLLIDED, Event, SnapshotSeries, Trajectory
 from fuzzynav.world import Layout, WorldState
+
+FloatArray = NDArray[np.float64]
 
 _NO_ERROR = np.zeros((0, 2))
 
@@ -43,6 +49,33 @@ def _streams(seed: int, n: int) -> tuple[list[np.random.Generator], list[np.rand
     sensors = [np.random.default_rng(p[0]) for p in pairs]
     encoders = [np.random.default_rng(p[1]) for p in pairs]
     return sensors, encoders
+
+
+def _fix_streams(seed: int, n: int) -> list[np.random.Generator]:
+    """One stream per robot for the position fix's noise.
+
+    Robot i's stream is the third child of its ``SeedSequence`` (spawn key ``(i, 2)``),
+    after the sensor and encoder streams of :func:`_streams` (keys ``(i, 0)``, ``(i, 1)``);
+    building it does not change those.
+    """
+    return [np.random.default_rng(np.random.SeedSequence(seed, spawn_key=(i, 2))) for i in range(n)]
+
+
+def position_fix(pose: FloatArray, rngs: list[np.random.Generator], noise: float) -> FloatArray:
+    """One fix of every robot: the true axle centre plus Gaussian noise.
+
+    Parameters
+    ----------
+    pose : (N, 3) true poses of P_W [x, y units; theta rad, world frame]
+    rngs : N generators (:func:`_fix_streams`); each draws two uniforms per call
+    noise : std of the error on each axis [units]
+
+    Returns
+    -------
+    (N, 2) measured positions of P_W [units, world frame]
+    """
+    u = np.array([g.random(2) for g in rngs]).reshape(len(rngs), 2)
+    return pose[:, :2] + noise * fm.box_muller(u)
 
 
 #: Most ticks one run may have, and most bytes its log may take: beyond, a run would not
@@ -122,6 +155,11 @@ def run(
         _streams(seed, n) if noisy_sensors or rob.encoder_noise > 0 else ([], [])
     )
 
+    fix_params = cfg.sensors.position_fix
+    fix_every = fix_params.every(dt) if fix_params.enabled else 0
+    fix_rngs = _fix_streams(seed, n) if fix_params.enabled else []
+    no_fix = np.full((n, 2), np.nan)
+
     start = np.array(
         [[*r.start, r.initial_heading_rad] for r in scenario.robots], dtype=float
     ).reshape(n, 3)
@@ -162,6 +200,7 @@ def run(
         "obstacles": np.zeros((rows, m, 2)),
     }
     logged: list[int] = []  # tick index of each logged row
+    diag = _Diagnostics(n, rows, keep_snapshots=log_every > 0)
     # moving obstacles depend on time only: all their positions at once
     moving_at = layout.motion.positions_at(np.array([round(j * dt, 9) for j in range(n_ticks + 1)]))
     events: list[Event] = []
@@ -195,6 +234,13 @@ def run(
         truth = None
         if needs_truth:
             truth = _truth(layout, centers, prev_centers, state.moving, prev_moving, dt)
+        fix = None
+        if fix_every:
+            fix = (
+                position_fix(state.pose, fix_rngs, fix_params.noise)
+                if k % fix_every == 0
+                else no_fix
+            )
         t0 = _time.perf_counter()
         decision = ctrl.step(
             Observation(
@@ -204,6 +250,7 @@ def run(
                 radius=layout.robot_radius,
                 active=active,
                 truth=truth,
+                fix=fix,
             )
         )
         controller_seconds += _time.perf_counter() - t0
@@ -241,6 +288,10 @@ def run(
             log["D"][row] = decision.D
             log["branch"][row] = branch
             log["special"][row] = special
+            if decision.extra:
+                diag.log_extra(row, decision.extra, k)
+        if decision.snapshot:
+            diag.log_snapshot(k * dt, decision.snapshot, k)  # the time of row k, exactly
 
         k += 1
         prev_centers, prev_moving = centers, state.moving
@@ -264,8 +315,83 @@ def run(
         events=tuple(events),
         controller=controller if isinstance(controller, str) else type(controller).__name__,
         controller_seconds=controller_seconds,
+        extras=diag.extras(rows_used),
+        snapshots=diag.snapshots(),
         **arrays,
     )
+
+
+class _Diagnostics:
+    """The controller's ``Decision.extra`` and ``Decision.snapshot`` arrays, collected.
+
+    An extra's log (rows, N, ...) is allocated at its first appearance with the dtype
+    and shape given then, filled with NaN (zero for integer and bool dtypes) where a
+    tick gives none. Every later tick must give the same shape (values are cast to the
+    first dtype); a snapshot likewise keeps the shape of its first appearance.
+    """
+
+    def __init__(self, n_robots: int, rows: int, *, keep_snapshots: bool) -> None:
+        self.n = n_robots
+        self.rows = rows
+        self.keep_snapshots = keep_snapshots
+        self._extras: dict[str, np.ndarray] = {}
+        self._snap_t: dict[str, list[float]] = {}
+        self._snap_v: dict[str, list[np.ndarray]] = {}
+
+    def _checked(self, what: str, name: object, value: object, tick: int) -> np.ndarray:
+        if not isinstance(name, str):
+            raise TypeError(f"Decision.{what} keys must be str, got {name!r} at tick {tick}")
+        a = np.asarray(value)
+        if a.ndim == 0 or a.shape[0] != self.n:
+            raise ValueError(
+                f"Decision.{what}[{name!r}] has shape {a.shape} at tick {tick}; its leading "
+                f"dimension must be the number of robots, {self.n}"
+            )
+        return a
+
+    def log_extra(self, row: int, extra: Mapping[str, Any], tick: int) -> None:
+        for name, value in extra.items():
+            a = self._checked("extra", name, value, tick)
+            log = self._extras.get(name)
+            if log is None:
+                if self.rows * a.nbytes > MAX_LOG_BYTES:
+                    raise ValueError(
+                        f"Decision.extra[{name!r}] of {a.nbytes} bytes a tick would take "
+                        f"{self.rows * a.nbytes / 1024**3:.1f} GiB over {self.rows} rows, more "
+                        f"than {MAX_LOG_BYTES / 1024**3:.0f}; log every k-th tick "
+                        "(--log-every) or give it as a snapshot"
+                    )
+                fill = np.nan if a.dtype.kind in "fc" else 0
+                log = self._extras[name] = np.full((self.rows, *a.shape), fill, dtype=a.dtype)
+            elif log.shape[1:] != a.shape:
+                raise ValueError(
+                    f"Decision.extra[{name!r}] has shape {a.shape} at tick {tick}, "
+                    f"{log.shape[1:]} before; an extra keeps its shape over the run"
+                )
+            log[row] = a
+
+    def log_snapshot(self, time: float, snapshot: Mapping[str, Any], tick: int) -> None:
+        if not self.keep_snapshots:
+            return
+        for name, value in snapshot.items():
+            a = self._checked("snapshot", name, value, tick)
+            values = self._snap_v.setdefault(name, [])
+            if values and values[0].shape != a.shape:
+                raise ValueError(
+                    f"Decision.snapshot[{name!r}] has shape {a.shape} at tick {tick}, "
+                    f"{values[0].shape} before; a snapshot keeps its shape over the run"
+                )
+            values.append(np.array(a, dtype=values[0].dtype if values else a.dtype))
+            self._snap_t.setdefault(name, []).append(time)
+
+    def extras(self, rows_used: int) -> dict[str, np.ndarray]:
+        return {name: log[:rows_used].copy() for name, log in self._extras.items()}
+
+    def snapshots(self) -> dict[str, SnapshotSeries]:
+        return {
+            name: SnapshotSeries(np.asarray(self._snap_t[name], dtype=float), np.stack(values))
+            for name, values in self._snap_v.items()
+        }
 
 
 def _sensing(
