@@ -105,7 +105,7 @@ Cost
 Measured by ``benchmarks/mapping.py`` (8 robots replaying the readings of ``fuzzy`` runs
 on ``random`` family scenarios, seeds 1000 and 1001, 2-core VM under load), per robot:
 :meth:`~OccupancyMap.update` 5-11 us median, :meth:`~OccupancyMap.path_free` 1-2 us,
-:meth:`~OccupancyMap.plan` 20-60 us median in an open field and 150-230 us at density
+:meth:`~OccupancyMap.plan` 20-60 us median in an open field and 150-270 us at density
 0.16 (a few hundred expansions; up to about 1 ms when the budget of 8192 runs out).
 So check :meth:`~OccupancyMap.path_free` every tick and plan only when the straight line
 is blocked, and not every tick; 64 x 64 cells of 2 units cost about a quarter.
