@@ -87,6 +87,10 @@ class PlusParams:
     approach_gain : preferred speed ``min(v_max, approach_gain * distance)`` [1/s]
     replan_period : with the map, the sub-goal is replanned at least this often [s]
     subgoal_reached : a sub-goal closer than this is replanned [units]
+    stuck_time, progress, release : with the map, the planner's sub-goals take over from
+        a robot that has not come ``progress`` [units] closer to its target than ever
+        before for ``stuck_time`` [s], until it is ``release`` [units] closer than where
+        the planner took over (then the target again)
     free_min : a heading with less free distance is blocked; it is chosen only when all
         are, and then the freest [units]
     brake_time : the robot never drives faster than it would cover the free distance
@@ -103,7 +107,7 @@ class PlusParams:
     horizon: float = 6.0
     moving_speed: float = 0.3
     manners_margin: float = 3.0
-    tie_bonus: float = 0.02
+    tie_bonus: float = 0.1
     keep_bonus: float = 0.04
     turn_gain: float = 2.5
     turn_in_place: float = 75.0
@@ -111,6 +115,9 @@ class PlusParams:
     replan_period: float = 1.0
     subgoal_reached: float = 3.0
     free_min: float = 0.5
+    stuck_time: float = 6.0
+    progress: float = 1.0
+    release: float = 10.0
     brake_time: float = 1.0
 
     def without(self, part: str) -> PlusParams:
@@ -388,6 +395,10 @@ class PlusNavigator:
         self._prev_dir = np.full((n_robots, 2), np.nan)
         self._prev_centre: FloatArray | None = None
         self._subgoal = np.full((n_robots, 2), np.nan)
+        self._best = np.full(n_robots, np.inf)
+        self._since = np.zeros(n_robots, dtype=np.int64)
+        self._planning = np.zeros(n_robots, dtype=bool)
+        self._plan_from = np.full(n_robots, np.inf)
         self._tracker = None
         self._map = None
         self._filter = None
@@ -481,27 +492,43 @@ class PlusNavigator:
             return obs.target
         mp = self._map
         if self._tick == 0:
-            mp.reset(centre)
+            mp.reset(centre, obs.radius)
         mp.update(
             centre, heading, obs.radius, obs.readings, self.config.sensors.range, moving,
             obs.active,
         )  # fmt: skip
-        everyone = np.arange(self._n)
-        clear = mp.path_free(everyone, centre, obs.target, obs.radius)
+        # progress monitor: the planner takes over from a robot that has not come
+        # closer to its target for `stuck_time`, until it is `release` closer than ever
+        to_go = fm.np_hypot(obs.target[:, 0] - centre[:, 0], obs.target[:, 1] - centre[:, 1])
+        p = self.params
+        better = to_go < self._best - p.progress
+        self._best = np.where(better, to_go, self._best)
+        self._since = np.where(better, 0, self._since + 1)
+        stuck_ticks = max(1, round(p.stuck_time / self.config.dt))
+        self._planning |= obs.active & (self._since >= stuck_ticks)
+        self._planning &= ~(to_go < self._plan_from - p.release)
+        self._plan_from = np.where(self._planning, np.minimum(self._plan_from, to_go), np.inf)
         goal = obs.target.copy()
-        period = max(1, round(self.params.replan_period / self.config.dt))
-        stale = np.isnan(self._subgoal[:, 0])
+        if not self._planning.any():
+            self._subgoal[:] = np.nan
+            return goal
+        idx = np.flatnonzero(self._planning)
+        clear = mp.path_free(idx, centre[idx], obs.target[idx])
+        period = max(1, round(p.replan_period / self.config.dt))
+        sub = self._subgoal[idx]
+        stale = np.isnan(sub[:, 0])
         near = ~stale & (
-            fm.np_hypot(self._subgoal[:, 0] - centre[:, 0], self._subgoal[:, 1] - centre[:, 1])
-            < self.params.subgoal_reached
+            fm.np_hypot(sub[:, 0] - centre[idx, 0], sub[:, 1] - centre[idx, 1]) < p.subgoal_reached
         )
-        due = (~clear) & obs.active & (stale | near | (self._tick % period == 0))
+        due = ~clear & (stale | near | (self._tick % period == 0))
         if due.any():
-            idx = np.flatnonzero(due)
-            plan = mp.plan(idx, centre[idx], obs.target[idx], obs.radius[idx])
-            self._subgoal[idx] = plan.subgoal
-        self._subgoal[clear] = np.nan
-        use = ~clear & ~np.isnan(self._subgoal[:, 0])
+            planned = idx[due]
+            plan = mp.plan(planned, centre[planned], obs.target[planned])
+            self._subgoal[planned] = plan.subgoal
+        self._subgoal[idx[clear]] = np.nan
+        use = np.zeros(self._n, dtype=bool)
+        use[idx] = ~clear
+        use &= ~np.isnan(self._subgoal[:, 0])
         goal[use] = self._subgoal[use]
         return goal
 
