@@ -91,6 +91,9 @@ class PlusParams:
         a robot that has not come ``progress`` [units] closer to its target than ever
         before for ``stuck_time`` [s], until it is ``release`` [units] closer than where
         the planner took over (then the target again)
+    reverse_angle, reverse_speed : a chosen heading more than ``reverse_angle`` [deg]
+        from the robot's is driven backwards, at most ``reverse_speed`` x v_max
+    tie_bonus_alone : the right-of-goal bonus while no moving body is tracked
     free_min : a heading with less free distance is blocked; it is chosen only when all
         are, and then the freest [units]
     brake_time : the robot never drives faster than it would cover the free distance
@@ -115,6 +118,9 @@ class PlusParams:
     replan_period: float = 1.0
     subgoal_reached: float = 3.0
     free_min: float = 0.5
+    reverse_angle: float = 110.0
+    reverse_speed: float = 0.5
+    tie_bonus_alone: float = 0.02
     stuck_time: float = 6.0
     progress: float = 1.0
     release: float = 10.0
@@ -275,6 +281,12 @@ def _features_kernel(
 
 
 @njit(**JIT)
+def k_angle(k: int, m: int) -> float:  # pragma: no cover - compiled
+    """Angle of candidate ``k`` of ``m`` from the robot's heading [rad], in [-pi, pi)."""
+    return -np.pi + (2.0 * np.pi / m) * k
+
+
+@njit(**JIT)
 def _choose_kernel(
     active: NDArray[np.bool_],
     preference: FloatArray,
@@ -284,6 +296,7 @@ def _choose_kernel(
     cand_dir: FloatArray,
     signed_dev: FloatArray,
     prev_dir: FloatArray,
+    encounter: NDArray[np.bool_],
     params: FloatArray,
     choice: NDArray[np.int64],
     speed_in: FloatArray,
@@ -296,6 +309,7 @@ def _choose_kernel(
     against chattering between near-equal headings).
     """
     keep_bonus, tie_bonus, manners, free_min = params[0], params[1], params[2], params[3]
+    reverse_angle, tie_bonus_alone = params[4], params[5]
     n, m = free.shape
     k_max = risk.shape[0] // max(1, n * m)
     ahead = m // 2  # candidate angles run from -180 deg: index m/2 is straight ahead
@@ -322,12 +336,15 @@ def _choose_kernel(
                 if cand_dir[i, k, 0] * prev_dir[i, 0] + cand_dir[i, k, 1] * prev_dir[i, 1] >= near:
                     score += keep_bonus
             if manners > 0.0 and signed_dev[i, k] < 0.0:
-                score += tie_bonus  # right of the sub-goal wins near-ties
+                # right of the sub-goal wins near-ties; more so among moving bodies
+                score += tie_bonus if encounter[i] else tie_bonus_alone
             if score > best_score:
                 best, best_score, best_risk = k, score, worst
         choice[i] = best
         chosen_risk[i] = best_risk
-        speed_in[i, 0] = free[i, ahead]
+        # driving backwards (a heading beyond reverse_angle): the free distance behind
+        back = abs(k_angle(best, m)) > reverse_angle
+        speed_in[i, 0] = free[i, 0] if back else free[i, ahead]
         speed_in[i, 1] = best_risk
 
 
@@ -384,7 +401,10 @@ class PlusNavigator:
                 p.approach_gain,
             ]
         )
-        self._choose_params = np.array([p.keep_bonus, p.tie_bonus, float(p.manners), p.free_min])
+        self._choose_params = np.array(
+            [p.keep_bonus, p.tie_bonus, float(p.manners), p.free_min,
+             np.radians(p.reverse_angle), p.tie_bonus_alone]
+        )  # fmt: skip
         self.reset(0)
 
     def reset(self, n_robots: int) -> None:
@@ -561,7 +581,7 @@ class PlusNavigator:
                        self._risk_out)  # fmt: skip
         _choose_kernel(
             obs.active, self._heading_out, self._risk_out, self._risk_mask, self._free,
-            self._dir, self._signed_dev, self._prev_dir, self._choose_params,
+            self._dir, self._signed_dev, self._prev_dir, use.any(axis=1), self._choose_params,
             self._choice, self._speed_in, self._chosen_risk,
         )  # fmt: skip
         infer_rows(self._speed_in, self._speed.real, self._speed.index,
@@ -575,8 +595,13 @@ class PlusNavigator:
         v_pref = np.minimum(rob.v_max, p.approach_gain * target_dist)
         speed = np.minimum(self._speed_out[:, 0], 1.0)
         v = np.minimum(v_pref * speed, self._speed_in[:, 0] / p.brake_time)
+        # a heading far behind is driven backwards (the speed's inputs were then taken
+        # behind the robot): turning round on the spot takes up to pi / omega_max = 3 s
+        reverse = np.abs(err) > np.radians(p.reverse_angle)
+        err = np.where(reverse, (err + np.pi) % (2.0 * np.pi) - np.pi, err)
         aligned = np.abs(err) <= np.radians(p.turn_in_place)
         v = np.where(aligned, v * np.maximum(0.0, fm.np_cos(err)), 0.0)
+        v = np.where(reverse, -np.minimum(v, p.reverse_speed * rob.v_max), v)
         omega_max = 2.0 * rob.v_max / rob.wheel_base
         omega = np.clip(p.turn_gain * err, -omega_max, omega_max)
         half = 0.5 * omega * rob.wheel_base
