@@ -2,7 +2,8 @@
 
 Runs the scripted encounters of :mod:`fuzzynav.bench.tracking` (a robot driving straight
 past one moving body: head-on, crossing, overtaking, another robot) and a few scenarios
-of the ``moving`` and ``random-walk`` families (seeds >= 1000, the paper's navigator
+of the ``moving``, ``random-walk``, ``polygons`` and ``corridor`` families (seeds >= 1000,
+the paper's navigator
 driving), each without and with sensor noise; runs a :class:`~fuzzynav.perception.Tracker`
 over every log and prints a markdown table of the errors against the true bodies (in
 each robot's odometry frame), after a body has been in view for 1 s:
@@ -12,7 +13,10 @@ each robot's odometry frame), after a body has been in view for 1 s:
 - position and velocity errors of that track [units, units/s], median and 90th
   percentile; its velocity direction error [deg] (bodies faster than 0.5 units/s);
 - the SPEC §6 estimate ``v_o = (p2 - p1) / dt`` of the sensor nearest the body (seen on
-  both ticks): its velocity error and its direction error, on the same samples.
+  both ticks): its velocity error and its direction error, on the same samples;
+- over all echoes: the fraction of the echoes from static bodies (disks, walls, polygon
+  edges, stopped robots) that ``Tracker.moving_beams`` marks as moving (an occupancy map
+  would skip them), and the fraction of the echoes from moving bodies it marks.
 
     python scripts/tracking_accuracy.py            # about a minute
     python scripts/tracking_accuracy.py --seeds 5
@@ -46,6 +50,8 @@ def _row(name: str, noise: float, e: Errors) -> str:
         f"{_q(e.direction, 50)} / {_q(e.direction, 90)}",
         f"{_q(e.spec_velocity, 50)} / {_q(e.spec_velocity, 90)}",
         f"{_q(e.spec_direction, 50)} / {_q(e.spec_direction, 90)}",
+        f"{e.beams[1] / max(e.beams[0], 1):.3f} of {e.beams[0]}",
+        f"{e.beams[3] / max(e.beams[2], 1):.2f} of {e.beams[2]}",
     ]
     return "| " + " | ".join(cells) + " |"
 
@@ -64,21 +70,28 @@ def main() -> None:
     print(
         "| case | noise | samples | matched | position err med / p90 "
         "| velocity err med / p90 | direction err med / p90 [deg] "
-        "| §6 velocity err med / p90 | §6 direction err med / p90 [deg] |"
+        "| §6 velocity err med / p90 | §6 direction err med / p90 [deg] "
+        "| static echoes marked moving | moving echoes marked moving |"
     )
-    print("|---|---|---|---|---|---|---|---|---|")
+    print("|---|---|---|---|---|---|---|---|---|---|---|")
     for noise in args.noise:
         cfg = Config(sensors={"noise": noise})
         for kind in ("head-on", "crossing", "overtaking", "robot"):
             traj = run(encounter(kind), cfg, controller=ConstantWheels((0.5, 0.5)))
             print(_row(f"encounter {kind}", noise, evaluate(traj)))
-        for family, params in (("moving", {"n": 4, "m": 4}), ("random-walk", {"n": 4, "m": 4})):
+        for family, params in (
+            ("moving", {"n": 4, "m": 4}),
+            ("random-walk", {"n": 4, "m": 4}),
+            ("polygons", {"n": 4}),
+            ("corridor", {"n": 4}),
+        ):
             errs = []
             for seed in range(1000, 1000 + args.seeds):
                 scenario = generate(family, seed=seed, **params)
                 traj = run(scenario, cfg, controller="fuzzy")
                 errs.append(evaluate(traj))
-            print(_row(f"{family} n4 m4, seeds 1000-{999 + args.seeds}", noise, _concat(errs)))
+            label = " ".join(f"{k}{v}" for k, v in params.items())
+            print(_row(f"{family} {label}, seeds 1000-{999 + args.seeds}", noise, _concat(errs)))
 
 
 if __name__ == "__main__":

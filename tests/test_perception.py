@@ -8,7 +8,7 @@ import math
 import networkx as nx
 import numpy as np
 import pytest
-from hypothesis import given
+from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from fuzzynav.bench.tracking import ConstantWheels, encounter, evaluate
@@ -107,6 +107,43 @@ def test_two_disks_and_a_wall_from_the_sensor_model():
     assert s.extent[0, ids[2]] > 20.0
 
 
+@pytest.mark.parametrize("h", [5.0, 6.0, 10.0, 15.0, 20.0, 25.0])
+@pytest.mark.parametrize("normal", [0.0, 0.2, 0.4, 2.0])
+def test_a_wall_is_one_structure_segment_grazing_tails_included(h, normal):
+    n = np.array([math.cos(normal), math.sin(normal)])
+    t = np.array([-n[1], n[0]])
+    a, b = h * n - 100 * t, h * n + 100 * t
+    rd, _ = read_sensors(
+        np.zeros((1, 2)), np.zeros(1), R0, np.zeros((0, 2)), np.zeros(0), [-1],
+        a[None], b[None], SensorParams(),
+    )  # fmt: skip
+    s = segment(*_one(), rd, RHO)
+    echo = rd[0] < RHO
+    assert echo.sum() >= 3
+    assert s.count[0] == 1 and s.structure[0, 0] and s.beams[0, 0] == echo.sum()
+
+
+def test_a_disk_beside_a_wall_is_cut_off_it():
+    # the disk's echoes lie within 3 units of the wall's on the beam axes, so the two are
+    # linked; the disk reads nearer than the wall's line predicts: cut there
+    rd, hit = read_sensors(
+        np.zeros((1, 2)), np.zeros(1), R0, [[20.0, 0.0]], [4.0], [-1],
+        np.array([[-50.0, -12.0]]), np.array([[50.0, -12.0]]), SensorParams(),
+    )  # fmt: skip
+    p = TrackerParams()
+    pts = (R0 + rd[0])[:, None] * np.stack(
+        [np.cos(SENSOR_BEARINGS_RAD), np.sin(SENSOR_BEARINGS_RAD)], axis=1
+    )
+    assert np.linalg.norm(pts[2] - pts[0]) < p.gap + p.gap_ratio * (R0 + rd[0, 2])
+    s = segment(*_one(), rd, RHO, p)
+    seg = s.beam_segment[0]
+    disk, wall = set(seg[hit[0] == 0]), set(seg[hit[0] == 1])
+    assert len(disk) == 1 and len(wall) == 1 and disk != wall
+    (d,), (w,) = disk, wall
+    assert s.structure[0, w] and not s.structure[0, d]
+    assert s.beams[0, w] == (hit[0] == 1).sum()
+
+
 def test_no_echo_gives_no_segment_and_inactive_robots_none():
     rd = np.full((2, 16), RHO)
     rd[1, 3] = 5.0
@@ -129,66 +166,143 @@ def test_segments_wrap_around_the_back():
 
 
 def _reference_partition(readings, params):
-    """Segments by definition (numpy + networkx): echo points on the axes; adjacent
-    beams join when their points are closer than gap + ratio * min(reach); a weakly
-    joined beam (echoes placed on the facing cone edges that close) joins a structure
-    segment; structure = extent (echoes placed in their cones where two come closest)
-    above the threshold."""
+    """Segments by the module's definition, written again with numpy and networkx.
+
+    Echo points on the axes; angularly adjacent beams are linked when their points are
+    closer than ``gap + gap_ratio * min(reach)``; a run of linked beams is a segment.
+    Structure: extent (echoes placed in their cones where two come closest) above the
+    threshold, or flatter than the largest disk. Structure segments follow their line:
+    from the foot outwards the first beam nearer than the line of the previous two is
+    cut off; a neighbour beyond an end on the line joins. Repeated until nothing changes.
+    Returns the components (sets of sensor indices) and their structure flags.
+    """
+    n = 16
     reach = R0 + readings
-    a = SENSOR_BEARINGS_RAD
-    pts = np.stack([reach * np.cos(a), reach * np.sin(a)], axis=1)
-    echo = readings < RHO
-    order = list(np.argsort(a))
+    order = [int(j) for j in np.argsort(SENSOR_BEARINGS_RAD)]  # position -> sensor
+    ang = SENSOR_BEARINGS_RAD[order]
+    t = reach[order]
+    echo = readings[order] < RHO
+    pts = np.stack([t * np.cos(ang), t * np.sin(ang)], axis=1)
     beta = math.radians(params.beam_half_angle)
+    spacing = 2 * math.pi / n
+    edge = spacing - beta
+    r_hi = params.structure_extent / 2
 
-    def thr(i, j):
-        return params.gap + params.gap_ratio * min(reach[i], reach[j])
+    def thr(k, k1):
+        return params.gap + params.gap_ratio * min(t[k], t[k1])
 
-    def closest(i, j, steps):
-        sep = steps * 2 * math.pi / 16
+    link = [
+        bool(echo[k] and echo[(k + 1) % n])
+        and np.linalg.norm(pts[k] - pts[(k + 1) % n]) < thr(k, (k + 1) % n)
+        for k in range(n)
+    ]
+
+    def closest(a, b, steps):
+        sep = steps * spacing
         phi = max(0.0, min(sep, 2 * math.pi - sep) - 2 * beta)
-        return math.sqrt(
-            max(reach[i] ** 2 + reach[j] ** 2 - 2 * reach[i] * reach[j] * math.cos(phi), 0)
-        )
+        return math.sqrt(max(t[a] ** 2 + t[b] ** 2 - 2 * t[a] * t[b] * math.cos(phi), 0.0))
 
-    g = nx.Graph()
-    g.add_nodes_from(int(i) for i in np.flatnonzero(echo))
-    weak = []
-    for k in range(16):
-        i, j = int(order[k]), int(order[(k + 1) % 16])
-        if echo[i] and echo[j]:
-            if np.linalg.norm(pts[i] - pts[j]) < thr(i, j):
-                g.add_edge(i, j)
-            elif closest(i, j, 1) < thr(i, j):
-                weak.append((i, j))
+    def edge_angle(rho_m, tt, R):  # law of cosines
+        D = rho_m + R
+        return math.acos(np.clip((D * D + tt * tt - R * R) / (2 * D * tt), -1, 1))
 
-    def extent(comp):
-        pos = {b: order.index(b) for b in comp}
-        if len(comp) == 16:
-            start = 0
-        else:  # the member not preceded by a member starts the run
-            start = next(pos[b] for b in comp if order[(pos[b] - 1) % 16] not in comp)
-        steps = {b: (pos[b] - start) % 16 for b in comp}
-        return max(
-            [closest(i, j, abs(steps[i] - steps[j])) for i in comp for j in comp if i != j],
+    def runs():
+        """Segments as lists of positions in walk order (the kernel's order)."""
+        g = nx.Graph()
+        g.add_nodes_from(k for k in range(n) if echo[k])
+        g.add_edges_from((k, (k + 1) % n) for k in range(n) if link[k])
+        starts = [k for k in range(n) if echo[k] and not link[(k - 1) % n]]
+        out = []
+        for comp in nx.connected_components(g):
+            first = min(
+                (k for k in comp if k in starts),
+                default=0 if len(comp) == n else None,
+            )
+            out.append([(first + q) % n for q in range(len(comp))])
+        first_start = starts[0] if starts else 0
+        return sorted(out, key=lambda r: (r[0] - first_start) % n)
+
+    def structure(run):
+        m = len(run)
+        ext = max(
+            (closest(run[a], run[b], b - a) for a in range(m) for b in range(a + 1, m)),
             default=0.0,
         )
+        if ext > params.structure_extent:
+            return True
+        if m < 3:
+            return False
+        q_f = int(np.argmin(t[run]))
+        if m < n and q_f in (0, m - 1):
+            return False
+        rho_m = t[run[q_f]]
+        g = edge_angle(rho_m, t[run[q_f - 1]], r_hi) + edge_angle(
+            rho_m, t[run[(q_f + 1) % m]], r_hi
+        )
+        return g + math.radians(params.flat_margin) < 2 * edge
 
-    while True:
-        big = {
-            b for c in nx.connected_components(g) if extent(c) > params.structure_extent for b in c
-        }
-        add = [(i, j) for i, j in weak if (i in big or j in big) and not g.has_edge(i, j)]
-        if not add:
+    def line_reach(a, b, c, off):
+        A = t[a] * np.array([math.cos(ang[a] + off), math.sin(ang[a] + off)])
+        B = t[b] * np.array([math.cos(ang[b] + off), math.sin(ang[b] + off)])
+        u = np.array([math.cos(ang[c] + off), math.sin(ang[c] + off)])
+        M = np.column_stack([B - A, -u])  # A + s (B - A) = tau u
+        if abs(np.linalg.det(M)) < 1e-12:
+            return math.inf
+        _, tau = np.linalg.solve(M, -A)
+        return tau if tau > 0 else math.inf
+
+    def tol(t_hat):
+        return (
+            params.line_tolerance
+            + params.line_ratio * t_hat
+            + params.line_noise * params.range_sigma
+        )
+
+    for _ in range(n):
+        changed = False
+        for seg in runs():
+            m = len(seg)
+            if m == n or not structure(seg):
+                continue
+            q_f = int(np.argmin(t[seg]))
+            for sgn in (1, -1):  # the low-angle end, then the high-angle end
+                cut = False
+                q = q_f - 2 * sgn
+                while 0 <= q < m:
+                    c, b1, a2 = seg[q], seg[q + sgn], seg[q + 2 * sgn]
+                    t_hat = line_reach(a2, b1, c, sgn * beta)
+                    if t[c] < t_hat - tol(t_hat):
+                        link[c if sgn == 1 else b1] = False
+                        changed = cut = True
+                        break
+                    q -= sgn
+                q0 = 0 if sgn == 1 else m - 1
+                if cut or m < 2 or q0 == q_f:
+                    continue
+                e, e1 = seg[q0], seg[q0 + sgn]
+                c = (e - sgn) % n
+                lk = c if sgn == 1 else e
+                if echo[c] and not link[lk]:
+                    t_hat = line_reach(e1, e, c, sgn * beta)
+                    if abs(t[c] - t_hat) < tol(t_hat):
+                        link[lk] = True
+                        changed = True
+        if not changed:
             break
-        g.add_edges_from(add)
-    comps = list(nx.connected_components(g))
-    return comps, [extent(c) > params.structure_extent for c in comps]
+    final = runs()
+    return [{order[k] for k in r} for r in final], [structure(r) for r in final]
 
 
+@settings(max_examples=400)
 @given(
     st.lists(st.floats(0.0, 40.0), min_size=16, max_size=16),
-    st.sampled_from([TrackerParams(), TrackerParams(gap=2.0, gap_ratio=0.0, structure_extent=6)]),
+    st.sampled_from(
+        [
+            TrackerParams(),
+            TrackerParams(gap=2.0, gap_ratio=0.0, structure_extent=6),
+            TrackerParams(range_sigma=0.3, line_ratio=0.2, flat_margin=0.0),
+        ]
+    ),
 )
 def test_segmentation_matches_a_networkx_reference(values, params):
     rd = np.minimum(np.array(values), RHO)[None, :]

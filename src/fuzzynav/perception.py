@@ -19,11 +19,19 @@ own motion is compensated), up to the drift of the odometry.
    echoes, each placed in its cone where the two come closest: a lower bound of the
    body's true extent (noise aside), so that a disk of diameter below
    ``structure_extent`` is never structure, whatever its range. A segment of larger
-   extent is **structure** (a wall, a polygon edge, a large body). Walls are then
+   extent is **structure** (a wall, a polygon edge, a large body); so is a segment
+   flatter than any disk of radius ``structure_extent / 2`` (its nearest beam's two
+   neighbours read farther than such a disk would allow, by the edge-angle relation
+   below, with a margin of ``flat_margin``): a wall near the robot, whose extent bound
+   is small. (In a trial of 1500 random disks of radius 2.5-6 units 0.5-15.5 units
+   from the robot, and 1500 walls 4.5-30 units away, alone in view: without noise no
+   disk was structure and 99.9 % of the wall echoes were; with noise 0.3, 1.3 % of the
+   disks and 92 % of the wall echoes.) Walls are then
    followed along their line: an echo of a wall lies on its cone's edge towards the
    wall's foot (the segment's nearest beam), so from the foot outwards each beam must
    read what the line through the previous two edge points predicts; the first beam
-   that reads nearer (by more than ``line_tolerance + line_ratio * t``) is another
+   that reads nearer (by more than ``line_tolerance + line_ratio * t + line_noise *
+   range_sigma``) is another
    body, and the segment is cut there; and a neighbouring echo just beyond a structure
    segment's end that reads what its line predicts is the wall's grazing tail and
    joins it (its echo is far from the others on the beam axes). Structure: centre the
@@ -137,9 +145,12 @@ class TrackerParams:
     structure_noise : random-walk intensity of a structure track's position [units^2/s]
     moving_speed : a track moves when its speed is above this [units/s] ...
     moving_gate : ... and ``v' P_vv^-1 v`` is above this (the speed is significant) [-]
-    line_tolerance, line_ratio : an echo next to the end of a structure segment is on the
-        segment's line when it reads within ``line_tolerance + line_ratio * t`` of the
-        line's prediction ``t`` [units, -]
+    line_tolerance, line_ratio, line_noise : an echo next to the end of a structure
+        segment is on the segment's line when it reads within ``line_tolerance +
+        line_ratio * t + line_noise * range_sigma`` of the line's prediction ``t``
+        [units, -, -]
+    flat_margin : a segment is structure when even the largest disk misses its nearest
+        beam's neighbours' edge angles by more than this [deg] (see the module docstring)
     """
 
     max_tracks: int = 8
@@ -164,7 +175,9 @@ class TrackerParams:
     moving_speed: float = 0.5
     moving_gate: float = 4.0
     line_tolerance: float = 1.0
-    line_ratio: float = 0.1
+    line_ratio: float = 0.05
+    flat_margin: float = 4.0
+    line_noise: float = 6.0
 
     def __post_init__(self) -> None:
         if self.max_tracks < 1:
@@ -202,6 +215,8 @@ class TrackerParams:
                 self.moving_gate,
                 self.line_tolerance,
                 self.line_ratio,
+                self.flat_margin * d2r,
+                self.line_noise,
                 *_separation_cosines(self.beam_half_angle * d2r),
             ]
         )
@@ -239,8 +254,10 @@ def _separation_cosines(beta: float) -> list[float]:
     _P_MOVING_GATE,
     _P_LINE_TOL,
     _P_LINE_RATIO,
+    _P_FLAT,
+    _P_LINE_NOISE,
     _P_SEP_COS,  # 16 entries: cos of the smallest angle between cones q beams apart
-) = range(23)
+) = range(25)
 
 
 @dataclass(frozen=True)
@@ -340,7 +357,7 @@ def _segment_one(
         for g in range(nseg):
             m = lens[g]
             st = starts[g]
-            if m == n or _extent(st, m, reach, p, n) <= p[_P_STRUCT]:
+            if m == n or not _is_structure(st, m, reach, p, n):
                 continue
             q_f = 0  # the nearest beam (the foot of a wall)
             for q in range(1, m):
@@ -356,7 +373,7 @@ def _segment_one(
                     c = (st + q) % n
                     b1 = (st + q + sgn) % n
                     t_hat = _line_reach(reach, ang, (st + q + 2 * sgn) % n, b1, c, sgn * beta)
-                    if reach[c] < t_hat - p[_P_LINE_TOL] - p[_P_LINE_RATIO] * t_hat:
+                    if reach[c] < t_hat - _line_tol(t_hat, p):
                         link[c if side == 0 else b1] = False
                         changed = True
                         cut = True
@@ -374,7 +391,7 @@ def _segment_one(
                 lk = c if side == 0 else e
                 if echo[c] and not link[lk]:
                     t_hat = _line_reach(reach, ang, e1, e, c, sgn * beta)
-                    if abs(reach[c] - t_hat) < p[_P_LINE_TOL] + p[_P_LINE_RATIO] * t_hat:
+                    if abs(reach[c] - t_hat) < _line_tol(t_hat, p):
                         link[lk] = True
                         changed = True
         if not changed:
@@ -433,6 +450,12 @@ def _walk(link, echo, starts, lens):  # pragma: no cover - compiled
 
 
 @njit(**JIT)
+def _line_tol(t_hat, p):  # pragma: no cover - compiled
+    """How far [units] a reading may be from a wall line's prediction ``t_hat``."""
+    return p[_P_LINE_TOL] + p[_P_LINE_RATIO] * t_hat + p[_P_LINE_NOISE] * p[_P_RANGE_SIGMA]
+
+
+@njit(**JIT)
 def _line_reach(reach, ang, a, b, c, off):  # pragma: no cover - compiled
     """Where the ray of beam ``c`` at ``ang[c] + off`` meets the line through the echoes
     of beams ``a`` and ``b`` placed at ``ang + off`` [units from the apex]; inf if it
@@ -451,6 +474,30 @@ def _line_reach(reach, ang, a, b, c, off):  # pragma: no cover - compiled
         return math.inf
     t = (dx * ay - dy * ax) / det
     return t if t > 0.0 else math.inf
+
+
+@njit(**JIT)
+def _is_structure(start, m, reach, p, n):  # pragma: no cover - compiled
+    """A segment is structure when its extent (:func:`_extent`) is above
+    ``structure_extent``, or when it is flatter than the largest disk: its nearest beam
+    has both neighbours in the segment and even a disk of radius ``structure_extent /
+    2`` would not reach their readings (``g_prev + g_next < 2 edge`` at that radius)."""
+    if _extent(start, m, reach, p, n) > p[_P_STRUCT]:
+        return True
+    if m < 3:
+        return False
+    q_f = 0
+    for q in range(1, m):
+        if reach[(start + q) % n] < reach[(start + q_f) % n]:
+            q_f = q
+    if m < n and (q_f == 0 or q_f == m - 1):
+        return False
+    rho_m = reach[(start + q_f) % n]
+    tp = reach[(start + q_f - 1 + n) % n]
+    tn = reach[(start + q_f + 1) % n]
+    r_hi = 0.5 * p[_P_STRUCT]
+    edge = _SPACING - p[_P_BETA]
+    return _edge_angle(rho_m, tp, r_hi) + _edge_angle(rho_m, tn, r_hi) + p[_P_FLAT] < 2.0 * edge
 
 
 @njit(**JIT)
@@ -475,7 +522,7 @@ def _estimate(
     n = px.shape[0]
     ext = _extent(members[0], m, reach, p, n)
     seg_ext[i, s] = ext
-    if ext > p[_P_STRUCT]:
+    if _is_structure(members[0], m, reach, p, n):
         sx = 0.0
         sy = 0.0
         for a in range(m):

@@ -125,6 +125,11 @@ class Errors:
     spec_velocity, spec_direction : the same two errors of the SPEC §6 estimate (NaN where
         its sensor did not see the body on both ticks)
     true_speed : the body's speed [units/s]
+    beams : (4,) int, counts over every active robot and tick (after ``settle``) of the
+        echoes from static bodies (static disks, walls, polygon edges, robots that
+        arrived or collided), how many of them
+        :meth:`~fuzzynav.perception.Tracker.moving_beams` marked as moving, the echoes
+        from moving bodies (moving obstacles, other robots), and how many were marked
     """
 
     matched: NDArray[np.bool_]
@@ -134,6 +139,7 @@ class Errors:
     spec_velocity: FloatArray
     spec_direction: FloatArray
     true_speed: FloatArray
+    beams: NDArray[np.int64]
 
 
 def _angle_error_deg(a: FloatArray, b: FloatArray) -> FloatArray:
@@ -210,6 +216,7 @@ def evaluate(
     prev_hit = np.full((n, 16), -1)
     out: dict[str, list[float]] = {k: [] for k in Errors.__dataclass_fields__}
     self_index = np.arange(n)
+    beams = np.zeros(4, dtype=np.int64)
     for k in range(T):
         active = (traj.branch[k] != ARRIVED) & (traj.branch[k] != COLLIDED)
         odom = traj.odom[k]
@@ -290,7 +297,23 @@ def evaluate(
                     out["spec_velocity"].append(float("nan"))
                     out["spec_direction"].append(float("nan"))
         prev_hit = hit
+        if k * dt >= settle - 1e-9:
+            mask = tracker.moving_beams()
+            # static: static disks, walls and edges, and robots that arrived or collided
+            is_static = np.concatenate(
+                [~active, [kd == "static" for kd in kinds[n:]], np.ones(layout.walls_a.shape[0])]
+            ).astype(bool)
+            for i in range(n):
+                if not active[i]:
+                    continue
+                h = hit[i]
+                echo = h >= 0
+                st = np.zeros(16, dtype=bool)
+                st[echo] = is_static[h[echo]]
+                mv = echo & ~st
+                beams += [st.sum(), (st & mask[i]).sum(), mv.sum(), (mv & mask[i]).sum()]
     return Errors(
+        beams=beams,
         matched=np.array(out["matched"], dtype=bool),
         **{
             key: np.array(out[key], dtype=float)
