@@ -1,12 +1,14 @@
 """Cost of :meth:`fuzzynav.perception.Tracker.update` per robot per tick.
 
-Replays the readings and odometry of real runs (the scripted encounters of
-:mod:`fuzzynav.bench.tracking`, the robots tiled to N) through one tracker of N robots
-and times each call; prints the median and the 90th percentile of the time per call
-divided by N.
+Replays the readings and odometry of real runs through one tracker of N robots (the
+runs' robots tiled to N) and times each call; prints the median and the 90th percentile
+of the time per call divided by N. Two scenes: ``encounters`` (the scripted encounters of
+:mod:`fuzzynav.bench.tracking`: one body in view, few echoes) and ``families`` (the
+paper's navigator in ``moving``, ``polygons`` and ``corridor`` scenarios, seed 1000:
+walls, polygons and several bodies in view).
 
     python benchmarks/tracking.py            # N = 4 and N = 1000
-    python benchmarks/tracking.py --n 4 16 256
+    python benchmarks/tracking.py --n 4 16 256 --scene families
 """
 
 from __future__ import annotations
@@ -17,19 +19,26 @@ import time
 import numpy as np
 
 from fuzzynav.bench.tracking import ConstantWheels, encounter
+from fuzzynav.families import generate
 from fuzzynav.perception import Tracker
 from fuzzynav.simulate import run
 
 
-def _logs() -> tuple[np.ndarray, np.ndarray]:
-    """Odometry (T, M, 3) and readings (T, M, 16) of the encounters, stacked over robots."""
-    odom, readings = [], []
-    for kind in ("head-on", "crossing", "overtaking", "robot"):
-        traj = run(encounter(kind), controller=ConstantWheels((0.5, 0.5)))
-        t = 150  # ticks kept of every run (the shortest runs 150+)
-        odom.append(traj.odom[:t])
-        readings.append(traj.readings[:t])
-    return np.concatenate(odom, axis=1), np.concatenate(readings, axis=1)
+def _logs(scene: str) -> tuple[np.ndarray, np.ndarray]:
+    """Odometry (T, M, 3) and readings (T, M, 16) of a scene's runs, stacked over robots."""
+    if scene == "encounters":
+        trajs = [
+            run(encounter(kind), controller=ConstantWheels((0.5, 0.5)))
+            for kind in ("head-on", "crossing", "overtaking", "robot")
+        ]
+    else:
+        trajs = [
+            run(generate(family, seed=1000, n=4), controller="fuzzy")
+            for family in ("moving", "polygons", "corridor")
+        ]
+    t = min(150, *(tr.t.size for tr in trajs))  # ticks kept of every run
+    odom = np.concatenate([tr.odom[:t] for tr in trajs], axis=1)
+    return odom, np.concatenate([tr.readings[:t] for tr in trajs], axis=1)
 
 
 def measure(
@@ -56,14 +65,18 @@ def measure(
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--n", type=int, nargs="+", default=[4, 1000])
+    ap.add_argument("--scene", nargs="+", default=["encounters", "families"])
     args = ap.parse_args()
-    odom, readings = _logs()
-    Tracker(1).update(odom[0, :1, :2], odom[0, :1, 2], np.full(1, 4.0), readings[0, :1], 30.0, 0.1)
-    print("| N | median [us / robot / tick] | p90 | echoes / robot / tick |")
-    print("|---|---|---|---|")
-    for n in args.n:
-        med, p90, echoes = measure(n, odom, readings)
-        print(f"| {n} | {med:.2f} | {p90:.2f} | {echoes:.1f} |")
+    print("| scene | N | median [us / robot / tick] | p90 | echoes / robot / tick |")
+    print("|---|---|---|---|---|")
+    for scene in args.scene:
+        odom, readings = _logs(scene)
+        Tracker(1).update(
+            odom[0, :1, :2], odom[0, :1, 2], np.full(1, 4.0), readings[0, :1], 30.0, 0.1
+        )  # compiled (or loaded) before timing
+        for n in args.n:
+            med, p90, echoes = measure(n, odom, readings)
+            print(f"| {scene} | {n} | {med:.2f} | {p90:.2f} | {echoes:.1f} |")
 
 
 if __name__ == "__main__":

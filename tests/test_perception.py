@@ -491,6 +491,32 @@ def test_birth_confirmation_and_deletion_counts():
     assert np.array_equal(tr.x, before[0]) and np.array_equal(tr.age, before[1])
 
 
+@settings(max_examples=30)
+@given(st.integers(0, 2**31 - 1))
+def test_robots_are_independent_all_at_once_equals_one_by_one(seed):
+    # N robots in one tracker == N trackers of one robot, bit for bit (random readings
+    # with runs of echoes, random poses and activity)
+    rng = np.random.default_rng(seed)
+    n, T = 5, 12
+    together = Tracker(n)
+    alone = [Tracker(1) for _ in range(n)]
+    for _ in range(T):
+        c = rng.uniform(-50, 50, (n, 2))
+        h = rng.uniform(-math.pi, math.pi, n)
+        rd = np.where(rng.random((n, 16)) < 0.5, rng.uniform(0, 30, (n, 16)), RHO)
+        act = rng.random(n) < 0.9
+        together.update(c, h, np.full(n, R0), rd, RHO, 0.1, act)
+        for i in range(n):
+            alone[i].update(
+                c[i : i + 1], h[i : i + 1], [R0], rd[i : i + 1], RHO, 0.1, act[i : i + 1]
+            )
+    for i in range(n):
+        for name in ("x", "cov", "radius", "hits", "misses", "age", "track_id", "valid",
+                     "confirmed", "structure", "beam_track"):  # fmt: skip
+            assert np.array_equal(getattr(together, name)[i], getattr(alone[i], name)[0]), name
+        assert np.array_equal(together.moving_beams()[i], alone[i].moving_beams()[0])
+
+
 def test_at_most_k_tracks():
     tr = Tracker(1, TrackerParams(max_tracks=2))
     rd = np.full((1, 16), RHO)
@@ -528,8 +554,10 @@ def test_tracks_match_the_true_body_in_scripted_encounters(kind, noise):
     assert np.nanmedian(e.direction) < 0.5 * np.nanmedian(e.spec_direction)
 
 
-def test_own_motion_is_compensated_for_a_static_body():
+@pytest.mark.parametrize("encoder_noise", [0.0, 0.02])
+def test_own_motion_is_compensated_for_a_static_body(encoder_noise):
     # a robot driving a left-hand arc (turning) past a static disk: its track stays put
+    # (with encoder noise, put in the drifting odometry frame)
     sc = Scenario(
         name="arc",
         robots=[{"name": "R1", "start": (20.0, 20.0), "target": (90.0, 90.0), "heading": 0.0}],
@@ -537,8 +565,11 @@ def test_own_motion_is_compensated_for_a_static_body():
         static_obstacles=[{"name": "O1", "center": (28.0, 38.0), "radius": 4.0}],
         time_limit=20.0,
     )
-    traj = run(sc, controller=ConstantWheels((0.5, 0.7)))
+    cfg = Config(robot={"encoder_noise": encoder_noise})
+    traj = run(sc, cfg, controller=ConstantWheels((0.5, 0.7)))
     assert not traj.events  # no collision
+    if encoder_noise:  # the odometry drifts
+        assert np.hypot(*(traj.odom[-1, 0, :2] - traj.pose[-1, 0, :2])) > 0.05
     assert np.ptp(traj.pose[:, 0, 2]) > 1.0  # it turned by more than 57 deg
     e = evaluate(traj, bodies="all")
     assert e.matched.size > 40 and e.matched.mean() > 0.9
