@@ -20,6 +20,7 @@ each robot's odometry frame), after a body has been in view for 1 s:
 
     python scripts/tracking_accuracy.py            # about a minute
     python scripts/tracking_accuracy.py --seeds 5
+    python scripts/tracking_accuracy.py --param flat_margin=4 --param line_ratio=0.05
 """
 
 from __future__ import annotations
@@ -31,6 +32,7 @@ import numpy as np
 from fuzzynav.bench.tracking import ConstantWheels, Errors, encounter, evaluate
 from fuzzynav.config import Config
 from fuzzynav.families import generate
+from fuzzynav.perception import TrackerParams
 from fuzzynav.simulate import run
 
 
@@ -66,7 +68,15 @@ def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--seeds", type=int, default=3, help="family seeds 1000 ..")
     ap.add_argument("--noise", type=float, nargs="+", default=[0.0, 0.3])
+    ap.add_argument(
+        "--param", action="append", default=[], metavar="NAME=VALUE",
+        help="a TrackerParams field (a number), repeatable",
+    )  # fmt: skip
     args = ap.parse_args()
+    defaults = TrackerParams()
+    overrides = {
+        k: type(getattr(defaults, k))(float(v)) for k, v in (p.split("=", 1) for p in args.param)
+    }
     print(
         "| case | noise | samples | matched | position err med / p90 "
         "| velocity err med / p90 | direction err med / p90 [deg] "
@@ -76,10 +86,13 @@ def main() -> None:
     print("|---|---|---|---|---|---|---|---|---|---|---|")
     for noise in args.noise:
         cfg = Config(sensors={"noise": noise})
+        params = TrackerParams(
+            beam_half_angle=cfg.sensors.beam_half_angle, range_sigma=noise, **overrides
+        )
         for kind in ("head-on", "crossing", "overtaking", "robot"):
             traj = run(encounter(kind), cfg, controller=ConstantWheels((0.5, 0.5)))
-            print(_row(f"encounter {kind}", noise, evaluate(traj)))
-        for family, params in (
+            print(_row(f"encounter {kind}", noise, evaluate(traj, params)))
+        for family, fam_params in (
             ("moving", {"n": 4, "m": 4}),
             ("random-walk", {"n": 4, "m": 4}),
             ("polygons", {"n": 4}),
@@ -87,10 +100,10 @@ def main() -> None:
         ):
             errs = []
             for seed in range(1000, 1000 + args.seeds):
-                scenario = generate(family, seed=seed, **params)
+                scenario = generate(family, seed=seed, **fam_params)
                 traj = run(scenario, cfg, controller="fuzzy")
-                errs.append(evaluate(traj))
-            label = " ".join(f"{k}{v}" for k, v in params.items())
+                errs.append(evaluate(traj, params))
+            label = " ".join(f"{k}{v}" for k, v in fam_params.items())
             print(_row(f"{family} {label}, seeds 1000-{999 + args.seeds}", noise, _concat(errs)))
 
 

@@ -107,9 +107,19 @@ def test_two_disks_and_a_wall_from_the_sensor_model():
     assert s.extent[0, ids[2]] > 20.0
 
 
-@pytest.mark.parametrize("h", [5.0, 6.0, 10.0, 15.0, 20.0, 25.0])
+#: The flatness test on, and wall lines of tighter tolerance (TrackerParams).
+_FLAT = TrackerParams(flat_margin=4.0, line_ratio=0.05, line_noise=6.0)
+
+
+@pytest.mark.parametrize(
+    ("h", "params"),
+    [(h, TrackerParams()) for h in (6.0, 10.0, 15.0, 20.0)]
+    + [(h, _FLAT) for h in (5.0, 6.0, 10.0, 15.0, 20.0, 25.0)],
+)
 @pytest.mark.parametrize("normal", [0.0, 0.2, 0.4, 2.0])
-def test_a_wall_is_one_structure_segment_grazing_tails_included(h, normal):
+def test_a_wall_is_one_structure_segment_grazing_tails_included(h, params, normal):
+    # (without the flatness test, a wall 25 away seen by 3 beams has an extent bound of
+    # 9.9 < 12: not structure)
     n = np.array([math.cos(normal), math.sin(normal)])
     t = np.array([-n[1], n[0]])
     a, b = h * n - 100 * t, h * n + 100 * t
@@ -117,7 +127,7 @@ def test_a_wall_is_one_structure_segment_grazing_tails_included(h, normal):
         np.zeros((1, 2)), np.zeros(1), R0, np.zeros((0, 2)), np.zeros(0), [-1],
         a[None], b[None], SensorParams(),
     )  # fmt: skip
-    s = segment(*_one(), rd, RHO)
+    s = segment(*_one(), rd, RHO, params)
     echo = rd[0] < RHO
     assert echo.sum() >= 3
     assert s.count[0] == 1 and s.structure[0, 0] and s.beams[0, 0] == echo.sum()
@@ -125,12 +135,15 @@ def test_a_wall_is_one_structure_segment_grazing_tails_included(h, normal):
 
 def test_a_disk_beside_a_wall_is_cut_off_it():
     # the disk's echoes lie within 3 units of the wall's on the beam axes, so the two are
-    # linked; the disk reads nearer than the wall's line predicts: cut there
+    # linked; the disk reads 2.9 nearer than the wall's line predicts: cut there (with
+    # the default tolerance, 1 + 0.1 * 21.6 = 3.2, it is not)
     rd, hit = read_sensors(
         np.zeros((1, 2)), np.zeros(1), R0, [[20.0, 0.0]], [4.0], [-1],
         np.array([[-50.0, -12.0]]), np.array([[50.0, -12.0]]), SensorParams(),
     )  # fmt: skip
-    p = TrackerParams()
+    p = _FLAT
+    merged = segment(*_one(), rd, RHO)
+    assert merged.beam_segment[0, 2] == merged.beam_segment[0, 4]  # s2 sees the disk
     pts = (R0 + rd[0])[:, None] * np.stack(
         [np.cos(SENSOR_BEARINGS_RAD), np.sin(SENSOR_BEARINGS_RAD)], axis=1
     )
@@ -300,7 +313,7 @@ def _reference_partition(readings, params):
         [
             TrackerParams(),
             TrackerParams(gap=2.0, gap_ratio=0.0, structure_extent=6),
-            TrackerParams(range_sigma=0.3, line_ratio=0.2, flat_margin=0.0),
+            TrackerParams(range_sigma=0.3, line_ratio=0.05, line_noise=6.0, flat_margin=0.0),
         ]
     ),
 )

@@ -19,14 +19,18 @@ own motion is compensated), up to the drift of the odometry.
    echoes, each placed in its cone where the two come closest: a lower bound of the
    body's true extent (noise aside), so that a disk of diameter below
    ``structure_extent`` is never structure, whatever its range. A segment of larger
-   extent is **structure** (a wall, a polygon edge, a large body); so is a segment
-   flatter than any disk of radius ``structure_extent / 2`` (its nearest beam's two
-   neighbours read farther than such a disk would allow, by the edge-angle relation
-   below, with a margin of ``flat_margin``): a wall near the robot, whose extent bound
-   is small. (In a trial of 1500 random disks of radius 2.5-6 units 0.5-15.5 units
-   from the robot, and 1500 walls 4.5-30 units away, alone in view: without noise no
-   disk was structure and 99.9 % of the wall echoes were; with noise 0.3, 1.3 % of the
-   disks and 92 % of the wall echoes.) Walls are then
+   extent is **structure** (a wall, a polygon edge, a large body). Optionally
+   (``flat_margin`` finite; off by default) so is a segment flatter than any disk of
+   radius ``structure_extent / 2`` (its nearest beam's two neighbours read farther than
+   such a disk would allow, by the edge-angle relation below, with a margin of
+   ``flat_margin``): a wall near the robot, whose extent bound is small. (In a trial of
+   1500 random disks of radius 2.5-6 units 0.5-15.5 units from the robot, and 1500
+   walls 4.5-30 units away, alone in view, with ``flat_margin=4, line_ratio=0.05,
+   line_noise=6``: without noise no disk was structure and 99.9 % of the wall echoes
+   were; with noise 0.3, 1.3 % of the disks and 92 % of the wall echoes. In runs of
+   fuzzy-plus, seeds 1004-1011 of four families, it made no difference without noise
+   and cost 4 of 32 arrivals in ``corridor`` with noise 0.3, hence off by default.)
+   Walls are then
    followed along their line: an echo of a wall lies on its cone's edge towards the
    wall's foot (the segment's nearest beam), so from the foot outwards each beam must
    read what the line through the previous two edge points predicts; the first beam
@@ -150,7 +154,10 @@ class TrackerParams:
         line_ratio * t + line_noise * range_sigma`` of the line's prediction ``t``
         [units, -, -]
     flat_margin : a segment is structure when even the largest disk misses its nearest
-        beam's neighbours' edge angles by more than this [deg] (see the module docstring)
+        beam's neighbours' edge angles by more than this [deg] (see the module docstring);
+        ``inf`` (default) turns that test off. (With ``flat_margin=4, line_ratio=0.05,
+        line_noise=6`` more wall echoes are structure, but fuzzy-plus did a little worse
+        in noisy corridors: see the module docstring.)
     """
 
     max_tracks: int = 8
@@ -175,9 +182,9 @@ class TrackerParams:
     moving_speed: float = 0.5
     moving_gate: float = 4.0
     line_tolerance: float = 1.0
-    line_ratio: float = 0.05
-    flat_margin: float = 4.0
-    line_noise: float = 6.0
+    line_ratio: float = 0.1
+    flat_margin: float = math.inf
+    line_noise: float = 0.0
 
     def __post_init__(self) -> None:
         if self.max_tracks < 1:
