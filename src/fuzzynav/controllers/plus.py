@@ -94,6 +94,11 @@ class PlusParams:
     reverse_angle, reverse_speed : a chosen heading more than ``reverse_angle`` [deg]
         from the robot's is driven backwards, at most ``reverse_speed`` x v_max
     tie_bonus_alone : the right-of-goal bonus while no moving body is tracked
+    diagnostics : report the sub-goal and the tracks every tick (``Decision.extra``:
+        ``subgoal`` (N, 2), ``tracks`` (N, K, 5) = x, y, vx, vy, radius, odometry
+        frame) and the map every ``map_every`` [s] (``Decision.snapshot``: ``map``
+        (N, H, W) uint8, 0 free, 128 unknown, 255 occupied; ``map_origin``, ``map_cell``);
+        what the replay and ``fuzzynav animate --map`` draw. ``map_every = 0``: no map
     free_min : a heading with less free distance is blocked; it is chosen only when all
         are, and then the freest [units]
     brake_time : the robot never drives faster than it would cover the free distance
@@ -121,7 +126,9 @@ class PlusParams:
     reverse_angle: float = 110.0
     reverse_speed: float = 0.5
     tie_bonus_alone: float = 0.02
-    stuck_time: float = 6.0
+    diagnostics: bool = True
+    map_every: float = 2.0
+    stuck_time: float = 10.0
     progress: float = 1.0
     release: float = 10.0
     brake_time: float = 1.0
@@ -415,6 +422,7 @@ class PlusNavigator:
         self._prev_dir = np.full((n_robots, 2), np.nan)
         self._prev_centre: FloatArray | None = None
         self._subgoal = np.full((n_robots, 2), np.nan)
+        self._shown_subgoal = np.full((n_robots, 2), np.nan)
         self._best = np.full(n_robots, np.inf)
         self._since = np.zeros(n_robots, dtype=np.int64)
         self._planning = np.zeros(n_robots, dtype=bool)
@@ -486,6 +494,32 @@ class PlusNavigator:
         )  # fmt: skip
         return tr.pos, tr.vel, tr.radius, tr.moving()
 
+    def _diagnostics(self) -> tuple[dict[str, np.ndarray], dict[str, np.ndarray] | None]:
+        """What the robot believes, for the replay and the animation (PlusParams)."""
+        n, k = self._n, self._k
+        tracks = np.full((n, k, 5), np.nan)
+        tr = self._tracker
+        if tr is not None:
+            shown = tr.valid & tr.confirmed
+            tracks[..., :4] = np.where(shown[..., None], tr.x, np.nan)
+            tracks[..., 4] = np.where(shown, tr.radius, np.nan)
+        extra = {"subgoal": self._shown_subgoal.copy(), "tracks": tracks}
+        snapshot = None
+        every = round(self.params.map_every / self.config.dt) if self.params.map_every else 0
+        mp = self._map
+        if mp is not None and every and (self._tick - 1) % every == 0:
+            lo = mp.logodds
+            grid = np.where(lo >= mp.params.occ_threshold, 255, np.where(lo < 0, 0, 128)).astype(
+                np.uint8
+            )
+            cell = mp.params.cell_size
+            snapshot = {
+                "map": grid,
+                "map_origin": mp.origin.astype(float) * cell,
+                "map_cell": np.full(n, cell),
+            }
+        return extra, snapshot
+
     def _unmapped_beams(self, moving: BoolArray) -> BoolArray:
         """(N, 16) bool: echoes the map must not mark occupied.
 
@@ -525,12 +559,16 @@ class PlusNavigator:
         self._best = np.where(better, to_go, self._best)
         self._since = np.where(better, 0, self._since + 1)
         stuck_ticks = max(1, round(p.stuck_time / self.config.dt))
-        self._planning |= obs.active & (self._since >= stuck_ticks)
-        self._planning &= ~(to_go < self._plan_from - p.release)
-        self._plan_from = np.where(self._planning, np.minimum(self._plan_from, to_go), np.inf)
+        start = obs.active & ~self._planning & (self._since >= stuck_ticks)
+        self._plan_from = np.where(start, to_go, self._plan_from)
+        self._planning |= start
+        done = self._planning & (to_go < self._plan_from - p.release)
+        self._planning &= ~done
+        self._plan_from = np.where(self._planning, self._plan_from, np.inf)
         goal = obs.target.copy()
         if not self._planning.any():
             self._subgoal[:] = np.nan
+            self._shown_subgoal = self._subgoal.copy()
             return goal
         idx = np.flatnonzero(self._planning)
         clear = mp.path_free(idx, centre[idx], obs.target[idx])
@@ -550,6 +588,7 @@ class PlusNavigator:
         use[idx] = ~clear
         use &= ~np.isnan(self._subgoal[:, 0])
         goal[use] = self._subgoal[use]
+        self._shown_subgoal = np.where(use[:, None], self._subgoal, np.nan)
         return goal
 
     def step(self, obs: Observation) -> Decision:
@@ -615,7 +654,10 @@ class PlusNavigator:
         avoiding = self._chosen_risk > 0.0
         D = target_dist / obs.radius
         Psi = np.degrees(-err)
+        extra, snapshot = self._diagnostics() if p.diagnostics else (None, None)
         return Decision(
+            extra=extra,
+            snapshot=snapshot,
             command=command,
             branch=np.where(avoiding, OA, TO).astype(np.int8),
             R=np.full(n, np.inf),
