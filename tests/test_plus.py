@@ -209,6 +209,6 @@ def test_diagnostics_reach_the_log():
                     dist.append(np.hypot(*(others - t[:2]).T).min())
     assert len(dist) > 1000
     assert np.median(dist) < 1.5  # measured 1.0 (disks of radius 4-6 seen from outside)
-    times, maps = traj.snapshots["map"]
+    _times, maps = traj.snapshots["map"]
     assert maps.dtype == np.uint8 and maps.shape[1:] == (n, 128, 128)
     assert (maps == 255).any() and (maps == 0).any()
