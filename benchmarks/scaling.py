@@ -68,26 +68,30 @@ def random_scene(n, ticks, seed=0):
                     time_limit=ticks * 0.1, robots=robots, static_obstacles=obs)
 
 scene, n, ticks, log_every = sys.argv[1], int(sys.argv[2]), int(sys.argv[3]), int(sys.argv[4])
+controller = sys.argv[5]
 make = circle if scene == "circle" else random_scene
-run(make(10, 5))  # warm-up: numba cache load, imports
+run(make(10, 5), controller=controller)  # warm-up: numba cache load, imports
 rss0 = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss
 s = make(n, ticks)
 t0 = time.perf_counter()
-traj = run(s, log_every=log_every)
+traj = run(s, log_every=log_every, controller=controller)
 wall = time.perf_counter() - t0
 rss = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss
 nbytes = sum(getattr(traj, f).nbytes for f in ("pose", "odom", "wheels", "command", "readings",
              "R", "Phi", "phi", "Psi", "D", "branch", "special", "obstacles", "clearance"))
 ticks_run = int(round(traj.t[-1] / 0.1))
 print(json.dumps({"scene": scene, "n": n, "ticks": ticks_run, "log_every": log_every,
+                  "controller": controller, "controller_s": traj.controller_seconds,
                   "wall": wall, "rows": len(traj.t), "log_bytes": nbytes,
                   "maxrss_kib": rss, "maxrss_before_kib": rss0}))
 """
 
 
-def measure(scene: str, n: int, ticks: int, log_every: int) -> dict[str, Any]:
+def measure(
+    scene: str, n: int, ticks: int, log_every: int, controller: str = "fuzzy"
+) -> dict[str, Any]:
     """One run in a fresh interpreter; wall time excludes import, scene building and warm-up."""
-    cmd = [sys.executable, "-c", _CHILD, scene, str(n), str(ticks), str(log_every)]
+    cmd = [sys.executable, "-c", _CHILD, scene, str(n), str(ticks), str(log_every), controller]
     out = subprocess.run(cmd, check=True, capture_output=True, text=True).stdout
     r = json.loads(out.strip().splitlines()[-1])
     r["ticks_per_s"] = r["ticks"] / r["wall"]
@@ -96,14 +100,14 @@ def measure(scene: str, n: int, ticks: int, log_every: int) -> dict[str, Any]:
     return r
 
 
-def bench_scaling(quick: bool) -> list[dict[str, Any]]:
+def bench_scaling(quick: bool, controller: str = "fuzzy") -> list[dict[str, Any]]:
     """Both scenes at N = 10 .. 10,000 (outcomes-only log)."""
     ns = [10, 100] if quick else [10, 100, 1000, 10_000]
     rows = []
     for scene in ("circle", "random"):
         for n in ns:
             ticks = 300 if n <= 1000 else 100
-            rows.append(measure(scene, n, ticks, 0))
+            rows.append(measure(scene, n, ticks, 0, controller))
             print(f"  scaling {scene} N={n}: done", file=sys.stderr)
     return rows
 
@@ -119,6 +123,14 @@ def bench_log_levels(quick: bool) -> list[dict[str, Any]]:
 
 
 if __name__ == "__main__":
+    # python benchmarks/scaling.py [--quick] [--controller NAME] [--n N]
     quick = "--quick" in sys.argv
-    for row in bench_scaling(quick) + bench_log_levels(quick):
+    args = sys.argv[1:]
+    name = args[args.index("--controller") + 1] if "--controller" in args else "fuzzy"
+    if "--n" in args:  # one size, both scenes, this controller (e.g. --n 10000)
+        n_only = int(args[args.index("--n") + 1])
+        for scene in ("circle", "random"):
+            print(json.dumps(measure(scene, n_only, 300 if n_only <= 1000 else 100, 0, name)))
+        sys.exit(0)
+    for row in bench_scaling(quick, name) + bench_log_levels(quick):
         print(json.dumps(row))

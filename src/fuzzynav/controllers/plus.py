@@ -78,6 +78,8 @@ class PlusParams:
     horizon : the time to closest approach is clamped to [0, horizon] [s]
     moving_speed : tracked bodies slower than this are static: they are avoided through
         the readings and the map, not by prediction [units/s]
+    moving_gate : ... and whose speed is significant: ``v' P_vv^-1 v`` above this
+        (:class:`fuzzynav.perception.TrackerParams`)
     manners_margin : extra miss distance asked of a body that would pass on the
         robot's right [units]
     tie_bonus : the rightmost of near-equal headings wins by this score [fraction]
@@ -94,11 +96,15 @@ class PlusParams:
     reverse_angle, reverse_speed : a chosen heading more than ``reverse_angle`` [deg]
         from the robot's is driven backwards, at most ``reverse_speed`` x v_max
     tie_bonus_alone : the right-of-goal bonus while no moving body is tracked
+    turn_delay : the closest approach of a heading counts the time the robot needs to
+        turn to it on the spot (at the wheels' largest turn rate) before it drives
     diagnostics : report the sub-goal and the tracks every tick (``Decision.extra``:
         ``subgoal`` (N, 2), ``tracks`` (N, K, 5) = x, y, vx, vy, radius, odometry
         frame) and the map every ``map_every`` [s] (``Decision.snapshot``: ``map``
         (N, H, W) uint8, 0 free, 128 unknown, 255 occupied; ``map_origin``, ``map_cell``);
         what the replay and ``fuzzynav animate --map`` draw. ``map_every = 0``: no map
+    map_robots : map snapshots only in runs of at most this many robots (a snapshot
+        of N maps is N x 16 KiB)
     free_min : a heading with less free distance is blocked; it is chosen only when all
         are, and then the freest [units]
     brake_time : the robot never drives faster than it would cover the free distance
@@ -114,6 +120,7 @@ class PlusParams:
     margin: float = 1.0
     horizon: float = 6.0
     moving_speed: float = 0.3
+    moving_gate: float = 4.0
     manners_margin: float = 3.0
     tie_bonus: float = 0.1
     keep_bonus: float = 0.04
@@ -126,8 +133,10 @@ class PlusParams:
     reverse_angle: float = 110.0
     reverse_speed: float = 0.5
     tie_bonus_alone: float = 0.02
+    turn_delay: bool = False
     diagnostics: bool = True
     map_every: float = 2.0
+    map_robots: int = 100
     stuck_time: float = 10.0
     progress: float = 1.0
     release: float = 10.0
@@ -151,6 +160,12 @@ def _wrap(x: float) -> float:  # pragma: no cover - compiled
     if y >= np.pi:
         y -= two_pi
     return y
+
+
+@njit(**JIT)
+def cand_angle_of(k: int, m: int) -> float:  # pragma: no cover - compiled
+    """Angle of candidate ``k`` of ``m`` from the robot's heading [rad], in [-pi, pi)."""
+    return -np.pi + (2.0 * np.pi / m) * k
 
 
 @njit(**JIT)
@@ -190,6 +205,7 @@ def _features_kernel(
         params[0], params[1], params[2], params[3], params[4], params[5], params[6],
         params[7],
     )  # fmt: skip
+    omega_max, reverse_angle, reverse_v, turn_delay = params[8], params[9], params[10], params[11]
     n, m = centre.shape[0], cand_cos.shape[0]
     k_max = track_pos.shape[1]
     n_arc = beam_cos.shape[0]  # beams x points across each beam's cone
@@ -250,23 +266,42 @@ def _features_kernel(
             signed_dev[i, k] = dev
             heading_in[i * m + k, 0] = free
             heading_in[i * m + k, 1] = abs(dev) * (180.0 / np.pi)
-            # closest approach of every tracked moving body, driving along u at v_pref
+            # closest approach of every tracked moving body. The robot first turns to
+            # face u (forwards, or backwards beyond reverse_angle) at omega_max, standing
+            # (with turn_delay on), then drives along u at its preferred speed
+            alpha = abs(cand_angle_of(k, m))
+            back = alpha > reverse_angle
+            turn = np.pi - alpha if back else alpha
+            t1 = turn / omega_max if turn_delay > 0.0 else 0.0
+            if t1 > horizon:
+                t1 = horizon
+            v_k = min(v_pref, reverse_v) if back else v_pref
             for t in range(k_max):
                 if not track_use[i, t]:
                     continue
                 row = (i * m + k) * k_max + t
                 qx, qy = track_pos[i, t, 0] - cx, track_pos[i, t, 1] - cy
-                wx = track_vel[i, t, 0] - v_pref * ux
-                wy = track_vel[i, t, 1] - v_pref * uy
+                vx, vy = track_vel[i, t, 0], track_vel[i, t, 1]
+                wx = vx - v_k * ux
+                wy = vy - v_k * uy
                 w2 = wx * wx + wy * wy
                 gap0 = fm.hypot(qx, qy) - r - track_r[i, t]
                 if use_cpa > 0.0:
-                    t_star = 0.0 if w2 < 1e-12 else -(qx * wx + qy * wy) / w2
-                    if t_star < 0.0:
-                        t_star = 0.0
-                    if t_star > horizon:
-                        t_star = horizon
-                    dx, dy = qx + wx * t_star, qy + wy * t_star
+                    # phase 1, turning on the spot: relative velocity = the body's
+                    v2 = vx * vx + vy * vy
+                    s1 = 0.0 if v2 < 1e-12 else -(qx * vx + qy * vy) / v2
+                    s1 = min(max(s1, 0.0), t1)
+                    ax, ay = qx + vx * s1, qy + vy * s1
+                    d1 = ax * ax + ay * ay
+                    # phase 2, driving: from where phase 1 ends
+                    ex, ey = qx + vx * t1, qy + vy * t1
+                    s2 = 0.0 if w2 < 1e-12 else -(ex * wx + ey * wy) / w2
+                    s2 = min(max(s2, 0.0), horizon - t1)
+                    bx, by = ex + wx * s2, ey + wy * s2
+                    if bx * bx + by * by < d1:
+                        t_star, dx, dy = t1 + s2, bx, by
+                    else:
+                        t_star, dx, dy = s1, ax, ay
                     miss = fm.hypot(dx, dy) - r - track_r[i, t]
                     if manners > 0.0 and t_star > 0.0 and ux * dy - uy * dx < 0.0:
                         miss -= manners_margin  # it would pass on our right
@@ -285,12 +320,6 @@ def _features_kernel(
                 risk_in[row, 0] = t_star
                 risk_in[row, 1] = miss
                 risk_mask[row] = t_star < horizon and miss < 12.0
-
-
-@njit(**JIT)
-def k_angle(k: int, m: int) -> float:  # pragma: no cover - compiled
-    """Angle of candidate ``k`` of ``m`` from the robot's heading [rad], in [-pi, pi)."""
-    return -np.pi + (2.0 * np.pi / m) * k
 
 
 @njit(**JIT)
@@ -350,7 +379,7 @@ def _choose_kernel(
         choice[i] = best
         chosen_risk[i] = best_risk
         # driving backwards (a heading beyond reverse_angle): the free distance behind
-        back = abs(k_angle(best, m)) > reverse_angle
+        back = abs(cand_angle_of(best, m)) > reverse_angle
         speed_in[i, 0] = free[i, 0] if back else free[i, ahead]
         speed_in[i, 1] = best_risk
 
@@ -406,6 +435,10 @@ class PlusNavigator:
                 p.manners_margin,
                 rob.v_max,
                 p.approach_gain,
+                2.0 * rob.v_max / rob.wheel_base,
+                np.radians(p.reverse_angle),
+                p.reverse_speed * rob.v_max,
+                float(p.turn_delay),
             ]
         )
         self._choose_params = np.array(
@@ -441,6 +474,7 @@ class PlusNavigator:
                     beam_half_angle=sensors.beam_half_angle,
                     range_sigma=sensors.noise,
                     moving_speed=p.moving_speed,
+                    moving_gate=p.moving_gate,
                 ),
             )
             self._k = self._tracker.params.max_tracks
@@ -507,7 +541,12 @@ class PlusNavigator:
         snapshot = None
         every = round(self.params.map_every / self.config.dt) if self.params.map_every else 0
         mp = self._map
-        if mp is not None and every and (self._tick - 1) % every == 0:
+        if (
+            mp is not None
+            and every
+            and n <= self.params.map_robots
+            and (self._tick - 1) % every == 0
+        ):
             lo = mp.logodds
             grid = np.where(lo >= mp.params.occ_threshold, 255, np.where(lo < 0, 0, 128)).astype(
                 np.uint8
