@@ -96,6 +96,9 @@ class PlusParams:
     reverse_angle, reverse_speed : a chosen heading more than ``reverse_angle`` [deg]
         from the robot's is driven backwards, at most ``reverse_speed`` x v_max
     tie_bonus_alone : the right-of-goal bonus while no moving body is tracked
+    speed_margin : the miss distance is reduced by this times the body's speed [s]:
+        a fast body may turn or reverse (the moving obstacles bounce at the ends of
+        their paths), so more room is kept from it
     turn_delay : the closest approach of a heading counts the time the robot needs to
         turn to it on the spot (at the wheels' largest turn rate) before it drives
     diagnostics : report the sub-goal and the tracks every tick (``Decision.extra``:
@@ -134,6 +137,7 @@ class PlusParams:
     reverse_speed: float = 0.5
     tie_bonus_alone: float = 0.02
     turn_delay: bool = False
+    speed_margin: float = 0.0
     diagnostics: bool = True
     map_every: float = 2.0
     map_robots: int = 100
@@ -206,6 +210,7 @@ def _features_kernel(
         params[7],
     )  # fmt: skip
     omega_max, reverse_angle, reverse_v, turn_delay = params[8], params[9], params[10], params[11]
+    speed_margin = params[12]
     n, m = centre.shape[0], cand_cos.shape[0]
     k_max = track_pos.shape[1]
     n_arc = beam_cos.shape[0]  # beams x points across each beam's cone
@@ -302,7 +307,9 @@ def _features_kernel(
                         t_star, dx, dy = t1 + s2, bx, by
                     else:
                         t_star, dx, dy = s1, ax, ay
-                    miss = fm.hypot(dx, dy) - r - track_r[i, t]
+                    # a body may turn or reverse: keep `speed_margin` seconds of its
+                    # motion in hand (measured against the closest approach)
+                    miss = fm.hypot(dx, dy) - r - track_r[i, t] - speed_margin * np.sqrt(v2)
                     if manners > 0.0 and t_star > 0.0 and ux * dy - uy * dx < 0.0:
                         miss -= manners_margin  # it would pass on our right
                 else:
@@ -439,6 +446,7 @@ class PlusNavigator:
                 np.radians(p.reverse_angle),
                 p.reverse_speed * rob.v_max,
                 float(p.turn_delay),
+                p.speed_margin,
             ]
         )
         self._choose_params = np.array(
