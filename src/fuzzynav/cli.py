@@ -584,7 +584,8 @@ def build_parser() -> argparse.ArgumentParser:
     r.add_argument(
         "--controller",
         default="fuzzy",
-        help="fuzzy (the paper's navigator), goal, apf, vfh, dwa, orca, orca-oracle "
+        help="fuzzy (the paper's navigator), fuzzy-plus (tracking, map, manners; "
+        "fuzzy-plus-no-PART switches a part off), goal, apf, vfh, dwa, orca, orca-oracle "
         "(orca needs the orca extra: pip install 'fuzzynav[orca]') (default: %(default)s)",
     )
     r.add_argument(
