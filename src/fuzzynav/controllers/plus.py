@@ -40,7 +40,9 @@ in degrees as in the paper's controllers.
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from dataclasses import dataclass, replace
+from typing import TYPE_CHECKING
 
 import numpy as np
 from numba import njit
@@ -54,6 +56,11 @@ from fuzzynav.fuzzy.fast import JIT, infer_rows
 from fuzzynav.kinematics import body_center
 from fuzzynav.sensors import N_SENSORS, SENSOR_BEARINGS_RAD
 from fuzzynav.trajectory import OA, TO
+
+if TYPE_CHECKING:  # the parts are imported when a run uses them
+    from fuzzynav.localisation import PoseFilter
+    from fuzzynav.mapping import OccupancyMap
+    from fuzzynav.perception import Tracker
 
 FloatArray = NDArray[np.float64]
 BoolArray = NDArray[np.bool_]
@@ -468,9 +475,9 @@ class PlusNavigator:
         self._since = np.zeros(n_robots, dtype=np.int64)
         self._planning = np.zeros(n_robots, dtype=bool)
         self._plan_from = np.full(n_robots, np.inf)
-        self._tracker = None
-        self._map = None
-        self._filter = None
+        self._tracker: Tracker | None = None
+        self._map: OccupancyMap | None = None
+        self._filter: PoseFilter | None = None
         self._k = 8
         if p.tracking and n_robots:
             from fuzzynav.perception import Tracker, TrackerParams
@@ -546,7 +553,7 @@ class PlusNavigator:
             tracks[..., :4] = np.where(shown[..., None], tr.x, np.nan)
             tracks[..., 4] = np.where(shown, tr.radius, np.nan)
         extra = {"subgoal": self._shown_subgoal.copy(), "tracks": tracks}
-        snapshot = None
+        snapshot: dict[str, np.ndarray] | None = None
         every = round(self.params.map_every / self.config.dt) if self.params.map_every else 0
         mp = self._map
         if (
@@ -722,7 +729,7 @@ def _load(name: str) -> FuzzySystem:
     return load_system(name)
 
 
-def _factory(params: PlusParams):  # type: ignore[no-untyped-def]
+def _factory(params: PlusParams) -> Callable[[Config], PlusNavigator]:
     def make(config: Config) -> PlusNavigator:
         return PlusNavigator(
             config, _load("plus_heading"), _load("plus_risk"), _load("plus_speed"), params
