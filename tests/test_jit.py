@@ -192,11 +192,13 @@ def test_cli_says_it_compiles_only_when_it_does(tmp_path):
     table = [line for line in cold.stdout.splitlines() if str(tmp_path) not in line]
     assert len(table) > 5
     assert table == [line for line in warm.stdout.splitlines() if str(tmp_path) not in line]
-    # the compile step: only the three kernels the default run did not need (noisy
-    # sensing, the pose filter)
+    # the compile step: only the kernels the default run did not need (noisy sensing,
+    # the pose filter, the tracker, the occupancy map)
+    left = len(set(jit.KERNELS) - set(jit.kernels_for("fuzzy")))
+    assert left >= 3
     step = fuzzynav_cli(tmp_path / "b", "compile")
     assert step.returncode == 0, step.stderr
-    assert "compiled 3 kernels in" in step.stdout and str(tmp_path / "b") in step.stdout
+    assert f"compiled {left} kernels in" in step.stdout and str(tmp_path / "b") in step.stdout
     again = fuzzynav_cli(tmp_path / "b", "compile")
     assert "already compiled" in again.stdout and MESSAGE not in again.stderr
 

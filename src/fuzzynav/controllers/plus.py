@@ -493,6 +493,8 @@ class PlusNavigator:
                 ),
             )
             self._k = self._tracker.params.max_tracks
+            self._moved = np.zeros((n_robots, self._k), dtype=bool)
+            self._moved_id = np.full((n_robots, self._k), -1, dtype=np.int64)
         if p.mapping and n_robots:
             from fuzzynav.mapping import OccupancyMap
 
@@ -578,18 +580,25 @@ class PlusNavigator:
         """(N, 16) bool: echoes the map must not mark occupied.
 
         Only bodies known to stand still go on the map: echoes of structure (walls,
-        polygon edges) and of confirmed tracks that do not move. An echo of a moving
-        track, of a track not yet confirmed (its speed is not known), or of no track is
-        left out, so that other robots and moving obstacles leave no trail of occupied
-        cells behind them.
+        polygon edges) and of confirmed tracks that have never been seen to move. An
+        echo of a moving track, of one that moved before (a robot waiting for another
+        one is no wall), of a track not yet confirmed (its speed is not known), or of no
+        track is left out, so that other robots and moving obstacles leave no trail of
+        occupied cells behind them.
         """
         tr = self._tracker
         assert tr is not None
+        # "has moved", per track: forgotten when the slot holds a new track
+        new = tr.track_id != self._moved_id
+        self._moved &= ~new
+        self._moved_id = tr.track_id.copy()
+        self._moved |= moving
         slot = tr.beam_track
         n = slot.shape[0]
         rows = np.arange(n)[:, None]
         safe = np.maximum(slot, 0)
-        static = tr.structure[rows, safe] | (tr.confirmed[rows, safe] & ~moving[rows, safe])
+        still = tr.confirmed[rows, safe] & ~self._moved[rows, safe]
+        static = tr.structure[rows, safe] | still
         return (slot < 0) | ~static
 
     def _goal(
