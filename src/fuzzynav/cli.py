@@ -684,7 +684,12 @@ def build_parser() -> argparse.ArgumentParser:
     from fuzzynav.bench import command as bc
 
     b = sub.add_parser("bench", help="run a benchmark suite into SQLite (resumes when rerun)")
-    b.add_argument("--suite", required=True, help="built-in suite (smoke, standard) or YAML path")
+    b.add_argument(
+        "--suite",
+        required=True,
+        help="built-in suite (smoke, standard, standard-noisy, standard-noisy-fix, dev) "
+        "or YAML path",
+    )
     b.add_argument("--planners", type=bc.planners_arg, help="e.g. fuzzy,apf (default: suite's)")
     b.add_argument("--seeds", type=bc.seeds_arg, help="N (0..N-1), A..B or 3,5,8 (default: suite)")
     b.add_argument("--workers", type=bc.workers_arg, help="local processes (default: all cores)")

@@ -293,7 +293,7 @@ def builtin_suites() -> dict[str, str]:
     Examples
     --------
     >>> sorted(builtin_suites())
-    ['smoke', 'standard']
+    ['dev', 'smoke', 'standard', 'standard-noisy', 'standard-noisy-fix']
     """
     from fuzzynav.io import _builtin_files
 
