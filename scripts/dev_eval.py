@@ -29,15 +29,9 @@ def _one(args: tuple[str, str, int, str, str, str]) -> tuple[str, str, int, list
     cfg = load_config(config_name)
     controller: object = planner
     if plus_params:
-        from fuzzynav.controllers.plus import PlusNavigator, PlusParams, _load
+        from fuzzynav.controllers.plus import PlusNavigator, PlusParams
 
-        controller = PlusNavigator(
-            cfg,
-            _load("plus_heading"),
-            _load("plus_risk"),
-            _load("plus_speed"),
-            PlusParams(**json.loads(plus_params)),
-        )
+        controller = PlusNavigator.builtin(cfg, PlusParams(**json.loads(plus_params)))
     scenario = generate(family, seed, **json.loads(params))
     t0 = time.perf_counter()
     traj = run(scenario, cfg, seed=seed, controller=controller)  # type: ignore[arg-type]

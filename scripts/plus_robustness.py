@@ -38,7 +38,7 @@ def settings() -> list[dict[str, float]]:
 
 def _run(args: tuple[dict[str, float], str, str]) -> tuple[bool, ...]:
     overrides, config_name, _ = args
-    from fuzzynav.controllers.plus import PlusNavigator, _load
+    from fuzzynav.controllers.plus import PlusNavigator
     from fuzzynav.io import load_config, load_scenario
     from fuzzynav.metrics import summarize
     from fuzzynav.simulate import run
@@ -47,9 +47,7 @@ def _run(args: tuple[dict[str, float], str, str]) -> tuple[bool, ...]:
     params = replace(PlusParams(), **overrides)
     out = []
     for name in SCENARIOS:
-        nav = PlusNavigator(
-            cfg, _load("plus_heading"), _load("plus_risk"), _load("plus_speed"), params
-        )
+        nav = PlusNavigator.builtin(cfg, params)
         traj = run(load_scenario(name), cfg, seed=0, controller=nav)
         out.append(bool(summarize(traj)["success"]))
     return tuple(out)

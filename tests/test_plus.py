@@ -39,7 +39,7 @@ def _features(nav: PlusNavigator, heading: float, readings: np.ndarray, goal: np
     sdev = np.zeros((1, m))
     _features_kernel(
         centre, np.array([heading]), np.array([4.0]), readings[None, :], goal[None, :],
-        np.array([100.0]), np.ones(1, dtype=bool), nav._cand_cos, nav._cand_sin,
+        np.array([100.0]), np.ones(1, dtype=bool), nav._cand_angle, nav._cand_cos, nav._cand_sin,
         nav._beam_cos, nav._beam_sin, np.zeros((1, k, 2)), np.zeros((1, k, 2)),
         np.zeros((1, k)), np.zeros((1, k), dtype=bool), nav._feature_params,
         heading_in, risk_in, mask, free, dirs, sdev,
@@ -148,7 +148,6 @@ def test_manners_break_a_head_on_encounter_the_same_way_in_a_layout_and_its_mirr
 def test_manners_are_what_sets_the_side():
     # without the manners, the side follows the layout's offset: mirrored layouts pass
     # on mirrored sides (so the test above can fail)
-    from fuzzynav.controllers.plus import _factory
     from fuzzynav.simulate import run
 
     cfg = Config()
@@ -157,7 +156,7 @@ def test_manners_are_what_sets_the_side():
         scenario = _scenario(
             [((20.0, 50.0 + offset), (80.0, 50.0)), ((80.0, 50.0 - offset), (20.0, 50.0))]
         )
-        nav = _factory(PlusParams().without("manners"))(cfg)
+        nav = PlusNavigator.builtin(cfg, PlusParams().without("manners"))
         sides.append(np.sign(_passing_sides(run(scenario, cfg, controller=nav))))
     assert not (sides[0] == sides[1]).all(), sides
 

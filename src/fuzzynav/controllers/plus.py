@@ -41,7 +41,8 @@ in degrees as in the paper's controllers.
 from __future__ import annotations
 
 from collections.abc import Callable
-from dataclasses import dataclass, replace
+from dataclasses import dataclass
+from dataclasses import replace as _replace
 from typing import TYPE_CHECKING
 
 import numpy as np
@@ -51,11 +52,10 @@ from numpy.typing import NDArray
 from fuzzynav import fpmath as fm
 from fuzzynav.config import Config
 from fuzzynav.controllers.base import Decision, Observation, register_controller
+from fuzzynav.controllers.baselines import body_pose, goal_speed, make_decision, unicycle_to_command
 from fuzzynav.fuzzy import FuzzySystem, compile_system
 from fuzzynav.fuzzy.fast import JIT, infer_rows
-from fuzzynav.kinematics import body_center
 from fuzzynav.sensors import N_SENSORS, SENSOR_BEARINGS_RAD
-from fuzzynav.trajectory import OA, TO
 
 if TYPE_CHECKING:  # the parts are imported when a run uses them
     from fuzzynav.localisation import PoseFilter
@@ -157,7 +157,7 @@ class PlusParams:
         """These parameters with ``part`` (one of :data:`PARTS`) switched off."""
         if part not in PARTS:
             raise ValueError(f"unknown part {part!r}; parts: {', '.join(PARTS)}")
-        return replace(self, **{part: False})
+        return _replace(self, **{part: False})
 
 
 # -- kernels ------------------------------------------------------------------------------
@@ -174,12 +174,6 @@ def _wrap(x: float) -> float:  # pragma: no cover - compiled
 
 
 @njit(**JIT)
-def cand_angle_of(k: int, m: int) -> float:  # pragma: no cover - compiled
-    """Angle of candidate ``k`` of ``m`` from the robot's heading [rad], in [-pi, pi)."""
-    return -np.pi + (2.0 * np.pi / m) * k
-
-
-@njit(**JIT)
 def _features_kernel(
     centre: FloatArray,
     heading: FloatArray,
@@ -188,6 +182,7 @@ def _features_kernel(
     goal: FloatArray,
     target_dist: FloatArray,
     active: NDArray[np.bool_],
+    cand_angle: FloatArray,
     cand_cos: FloatArray,
     cand_sin: FloatArray,
     beam_cos: FloatArray,
@@ -281,7 +276,7 @@ def _features_kernel(
             # closest approach of every tracked moving body. The robot first turns to
             # face u (forwards, or backwards beyond reverse_angle) at omega_max, standing
             # (with turn_delay on), then drives along u at its preferred speed
-            alpha = abs(cand_angle_of(k, m))
+            alpha = abs(cand_angle[k])
             back = alpha > reverse_angle
             turn = np.pi - alpha if back else alpha
             t1 = turn / omega_max if turn_delay > 0.0 else 0.0
@@ -343,6 +338,7 @@ def _choose_kernel(
     risk: FloatArray,
     risk_mask: NDArray[np.bool_],
     free: FloatArray,
+    cand_angle: FloatArray,
     cand_dir: FloatArray,
     signed_dev: FloatArray,
     prev_dir: FloatArray,
@@ -393,7 +389,7 @@ def _choose_kernel(
         choice[i] = best
         chosen_risk[i] = best_risk
         # driving backwards (a heading beyond reverse_angle): the free distance behind
-        back = abs(cand_angle_of(best, m)) > reverse_angle
+        back = abs(cand_angle[best]) > reverse_angle
         speed_in[i, 0] = free[i, 0] if back else free[i, ahead]
         speed_in[i, 1] = best_risk
 
@@ -461,6 +457,20 @@ class PlusNavigator:
              np.radians(p.reverse_angle), p.tie_bonus_alone]
         )  # fmt: skip
         self.reset(0)
+
+    @classmethod
+    def builtin(cls, config: Config, params: PlusParams | None = None) -> PlusNavigator:
+        """The navigator with the packaged fuzzy controllers (``plus_heading``,
+        ``plus_risk``, ``plus_speed``), as ``fuzzy-plus`` builds it, for ``params``."""
+        from fuzzynav.fuzzy.yaml_io import load_system
+
+        return cls(
+            config,
+            load_system("plus_heading"),
+            load_system("plus_risk"),
+            load_system("plus_speed"),
+            params,
+        )
 
     def reset(self, n_robots: int) -> None:
         """Forget everything: the next tick is every robot's first."""
@@ -602,9 +612,17 @@ class PlusNavigator:
         return (slot < 0) | ~static
 
     def _goal(
-        self, centre: FloatArray, heading: FloatArray, obs: Observation, moving: BoolArray | None
+        self,
+        centre: FloatArray,
+        heading: FloatArray,
+        obs: Observation,
+        moving: BoolArray | None,
+        to_go: FloatArray,
     ) -> FloatArray:
-        """The point each robot steers for: its target, or the map's sub-goal."""
+        """The point each robot steers for: its target, or the map's sub-goal.
+
+        ``to_go`` (N,) is each robot's distance to its target [units].
+        """
         if self._map is None:
             return obs.target
         mp = self._map
@@ -616,7 +634,6 @@ class PlusNavigator:
         )  # fmt: skip
         # progress monitor: the planner takes over from a robot that has not come
         # closer to its target for `stuck_time`, until it is `release` closer than ever
-        to_go = fm.np_hypot(obs.target[:, 0] - centre[:, 0], obs.target[:, 1] - centre[:, 1])
         p = self.params
         better = to_go < self._best - p.progress
         self._best = np.where(better, to_go, self._best)
@@ -658,20 +675,18 @@ class PlusNavigator:
         """One tick for every robot (see :class:`Observation`)."""
         p, cfg = self.params, self.config
         rob = cfg.robot
-        pose = self._pose(obs)
-        centre = body_center(pose, rob.axle_offset)
-        heading = pose[:, 2]
+        centre, heading = body_pose(self._pose(obs), rob.axle_offset)
         pos, vel, rad, use = self._tracks(centre, heading, obs)
         skip = None
         if self._tracker is not None:
             skip = self._unmapped_beams(use)
-        goal = self._goal(centre, heading, obs, skip)
         to_target = obs.target - centre
         target_dist = fm.np_hypot(to_target[:, 0], to_target[:, 1])
+        goal = self._goal(centre, heading, obs, skip, target_dist)
 
         _features_kernel(
             centre, heading, obs.radius, obs.readings, goal, target_dist, obs.active,
-            self._cand_cos, self._cand_sin, self._beam_cos, self._beam_sin,
+            self._cand_angle, self._cand_cos, self._cand_sin, self._beam_cos, self._beam_sin,
             pos, vel, rad, use, self._feature_params,
             self._heading_in, self._risk_in, self._risk_mask, self._free, self._dir,
             self._signed_dev,
@@ -683,7 +698,8 @@ class PlusNavigator:
                        self._risk_out)  # fmt: skip
         _choose_kernel(
             obs.active, self._heading_out, self._risk_out, self._risk_mask, self._free,
-            self._dir, self._signed_dev, self._prev_dir, use.any(axis=1), self._choose_params,
+            self._cand_angle, self._dir, self._signed_dev, self._prev_dir, use.any(axis=1),
+            self._choose_params,
             self._choice, self._speed_in, self._chosen_risk,
         )  # fmt: skip
         infer_rows(self._speed_in, self._speed.real, self._speed.index,
@@ -694,7 +710,7 @@ class PlusNavigator:
         self._prev_dir = np.where(obs.active[:, None], direction, np.nan)
         want = fm.np_arctan2(direction[:, 1], direction[:, 0])
         err = (want - heading + np.pi) % (2.0 * np.pi) - np.pi
-        v_pref = np.minimum(rob.v_max, p.approach_gain * target_dist)
+        v_pref = goal_speed(target_dist, rob.v_max, p.approach_gain)
         speed = np.minimum(self._speed_out[:, 0], 1.0)
         v = np.minimum(v_pref * speed, self._speed_in[:, 0] / p.brake_time)
         # a heading far behind is driven backwards (the speed's inputs were then taken
@@ -706,43 +722,22 @@ class PlusNavigator:
         v = np.where(reverse, -np.minimum(v, p.reverse_speed * rob.v_max), v)
         omega_max = 2.0 * rob.v_max / rob.wheel_base
         omega = np.clip(p.turn_gain * err, -omega_max, omega_max)
-        half = 0.5 * omega * rob.wheel_base
-        wheels = np.stack([v - half, v + half], axis=1)
-        peak = np.abs(wheels).max(axis=1, keepdims=True)
-        scale = np.where(peak > rob.v_max, rob.v_max / np.maximum(peak, 1e-300), 1.0)
-        command = np.where(obs.active[:, None], wheels * scale / rob.v_max, 0.0)
+        command = unicycle_to_command(v, omega, rob.v_max, rob.wheel_base)
 
         self._tick += 1
-        n = self._n
-        avoiding = self._chosen_risk > 0.0
-        D = target_dist / obs.radius
-        Psi = np.degrees(-err)
-        extra, snapshot = self._diagnostics() if p.diagnostics else (None, None)
-        return Decision(
-            extra=extra,
-            snapshot=snapshot,
-            command=command,
-            branch=np.where(avoiding, OA, TO).astype(np.int8),
-            R=np.full(n, np.inf),
-            Phi=np.zeros(n),
-            phi=np.full(n, np.nan),
-            Psi=Psi,
-            D=D,
-            special=np.zeros(n, dtype=np.int8),
-        )
-
-
-def _load(name: str) -> FuzzySystem:
-    from fuzzynav.fuzzy.yaml_io import load_system
-
-    return load_system(name)
+        decision = make_decision(
+            command, obs.active, self._chosen_risk > 0.0, target_dist / obs.radius,
+            np.degrees(-err),
+        )  # fmt: skip
+        if not p.diagnostics:
+            return decision
+        extra, snapshot = self._diagnostics()
+        return _replace(decision, extra=extra, snapshot=snapshot)
 
 
 def _factory(params: PlusParams) -> Callable[[Config], PlusNavigator]:
     def make(config: Config) -> PlusNavigator:
-        return PlusNavigator(
-            config, _load("plus_heading"), _load("plus_risk"), _load("plus_speed"), params
-        )
+        return PlusNavigator.builtin(config, params)
 
     return make
 
