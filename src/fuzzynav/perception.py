@@ -836,8 +836,14 @@ def _range_update(x, P, k, i, cx, cy, z, var, wk):  # pragma: no cover - compile
     d = math.sqrt(dx * dx + dy * dy)
     if d < 1e-9:
         return
-    h0 = dx / d
-    h1 = dy / d
+    _scalar_update(x, P, k, i, dx / d, dy / d, var, z - d, wk)
+
+
+@njit(inline="always", **JIT)
+def _scalar_update(x, P, k, i, h0, h1, var, y, wk):  # pragma: no cover - compiled
+    """Kalman update of track k of robot i by one scalar measurement whose Jacobian is
+    ``(h0, h1, 0, 0)``, variance ``var``, innovation ``y`` (Joseph form; nothing when the
+    innovation's variance is not positive). ``wk``: scratch."""
     PH = wk[0, 0]
     G = wk[0, 1]
     for r in range(4):
@@ -847,7 +853,6 @@ def _range_update(x, P, k, i, cx, cy, z, var, wk):  # pragma: no cover - compile
         return
     for r in range(4):
         G[r] = PH[r] / S
-    y = z - d
     for r in range(4):
         x[i, k, r] += G[r] * y
     # (I - G H) P (I - G H)' + G var G' = P - G PH' - PH G' + G (H P H' + var) G'
@@ -875,24 +880,8 @@ def _band_update(x, P, k, i, cx, cy, axis, half, var, wk):  # pragma: no cover -
     if -half <= off <= half:
         return
     y = (half if off > 0 else -half) - off  # innovation [rad], towards the band
-    h0 = -dy / d2  # d bearing / d (x, y)
-    h1 = dx / d2
-    PH = wk[0, 0]
-    G = wk[0, 1]
-    for r in range(4):
-        PH[r] = P[i, k, r, 0] * h0 + P[i, k, r, 1] * h1
-    S = PH[0] * h0 + PH[1] * h1 + var
-    if not S > 0.0:
-        return
-    for r in range(4):
-        G[r] = PH[r] / S
-    for r in range(4):
-        x[i, k, r] += G[r] * y
-    for r in range(4):
-        for c in range(r, 4):
-            v = P[i, k, r, c] - G[r] * PH[c] - PH[r] * G[c] + G[r] * S * G[c]
-            P[i, k, r, c] = v
-            P[i, k, c, r] = v
+    # d bearing / d (x, y)
+    _scalar_update(x, P, k, i, -dy / d2, dx / d2, var, y, wk)
 
 
 @njit(**JIT)
