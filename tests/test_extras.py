@@ -20,7 +20,7 @@ from fuzzynav.extras import EXTRAS, MissingExtraError
 ROOT = Path(__file__).resolve().parent.parent
 BLOCKED = (
     "pyrvo", "scipy", "imageio", "imageio_ffmpeg", "dask", "distributed", "playwright", "irsim",
-    "gymnasium", "pettingzoo",
+    "gymnasium", "pettingzoo", "cma",
 )  # fmt: skip
 
 BLOCKER = f"""

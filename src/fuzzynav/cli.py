@@ -462,6 +462,12 @@ def cmd_bench(args: argparse.Namespace) -> int:
     return bench(args)
 
 
+def cmd_tune(args: argparse.Namespace) -> int:
+    from fuzzynav.tune.command import tune
+
+    return tune(args)
+
+
 def cmd_report(args: argparse.Namespace) -> int:
     from fuzzynav.bench.report import report_command
 
@@ -688,6 +694,14 @@ def build_parser() -> argparse.ArgumentParser:
     b.add_argument("--retry-errors", action="store_true", help="rerun stored error/timeout runs")
     b.add_argument("--quiet", "-q", action="store_true", help="no progress bar; summary only")
     b.set_defaults(func=cmd_bench)
+
+    from fuzzynav.tune import command as tc
+
+    tu = sub.add_parser(
+        "tune", help="tune a navigator's fuzzy controllers with CMA-ES (resumes when rerun)"
+    )
+    tc.add_arguments(tu)
+    tu.set_defaults(func=cmd_tune)
 
     cv = sub.add_parser("convert", help="convert another simulator's world to a scenario")
     cvsub = cv.add_subparsers(dest="convert_from", required=True, help="the world's simulator")

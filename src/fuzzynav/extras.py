@@ -10,6 +10,7 @@ extra       installs            needed by
 ``mp4``     ``imageio-ffmpeg``  ``fuzzynav animate -o run.mp4`` (GIF needs nothing)
 ``report``  ``scipy``           ``fuzzynav report`` (Wilson and bootstrap intervals)
 ``dask``    ``distributed``     ``fuzzynav bench --scheduler tcp://HOST:8786``
+``tune``    ``cma``, ``scipy``  ``fuzzynav tune`` (CMA-ES; the held-out intervals)
 ``irsim``   ``ir-sim``          :func:`fuzzynav.bridges.irsim.register` (IR-SIM behaviours)
 ``rl``      ``gymnasium``,      :mod:`fuzzynav.envs` (Gymnasium and PettingZoo
             ``pettingzoo``      environments)
@@ -35,6 +36,7 @@ EXTRAS: dict[str, tuple[str, str]] = {
     "imageio_ffmpeg": ("mp4", "imageio-ffmpeg"),
     "scipy": ("report", "scipy"),
     "distributed": ("dask", "dask[distributed]"),
+    "cma": ("tune", "cma"),
     "irsim": ("irsim", "ir-sim"),
     "gymnasium": ("rl", "gymnasium"),
     "pettingzoo": ("rl", "pettingzoo"),
