@@ -128,6 +128,7 @@ api_modules = [
     "fuzzynav.fuzzy.interop",
     "fuzzynav.fuzzy.interop.fcl",
     "fuzzynav.fuzzy.interop.fll",
+    "fuzzynav.fuzzy.params",
     "fuzzynav.fuzzy.system",
     "fuzzynav.fuzzy.yaml_io",
     "fuzzynav.geometry",
