@@ -107,6 +107,7 @@ api_modules = [
     "fuzzynav.cli_interop",
     "fuzzynav.config",
     "fuzzynav.console",
+    "fuzzynav.controller_files",
     "fuzzynav.controllers",
     "fuzzynav.controllers.base",
     "fuzzynav.controllers.baselines",

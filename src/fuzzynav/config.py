@@ -10,6 +10,7 @@ unless a name says otherwise.
 from __future__ import annotations
 
 import math
+import os
 from typing import Any
 
 from pydantic import BaseModel, ConfigDict, Field, ValidationInfo, field_validator
@@ -22,6 +23,29 @@ MAGNITUDE_MAX = 1e6
 
 #: The shortest control period ``dt`` [s]; a run has ``time_limit / dt`` ticks.
 DT_MIN = 1e-3
+
+#: The fields of ``navigator`` that name a fuzzy system (a built-in name or a YAML path):
+#: the paper's navigator (``fuzzy``) reads the first two, ``fuzzy-plus`` the other three.
+SYSTEM_FIELDS: tuple[str, ...] = ("oa_flc", "to_flc", "plus_heading", "plus_risk", "plus_speed")
+
+#: The fields of ``navigator`` that a configuration's canonical YAML
+#: (:func:`fuzzynav.io.dump_config`, hence ``config_hash``) leaves out while they are at
+#: their defaults: they came after results databases were made, which must still resume.
+QUIET_DEFAULTS: tuple[str, ...] = ("plus_heading", "plus_risk", "plus_speed")
+
+
+def names_a_file(value: str) -> bool:
+    """Whether a system field's value is a YAML path rather than a built-in name.
+
+    A value with a path separator or a ``.yaml`` / ``.yml`` suffix is a path (the rule of
+    :func:`fuzzynav.fuzzy.yaml_io.load_system`); anything else is a built-in name.
+
+    Examples
+    --------
+    >>> names_a_file("oa_flc"), names_a_file("oa_flc.yaml"), names_a_file("tuned/oa")
+    (False, True, True)
+    """
+    return "/" in value or os.sep in value or value.endswith((".yaml", ".yml"))
 
 
 class _Frozen(BaseModel):
@@ -241,6 +265,15 @@ class NavigatorParams(_Frozen):
     goal_tolerance: float = Field(1.0, gt=0, description="arrival radius [units]")
     oa_flc: str = Field("oa_flc", description="built-in name or YAML path of the OA-FLC")
     to_flc: str = Field("to_flc", description="built-in name or YAML path of the TO-FLC")
+    plus_heading: str = Field(
+        "plus_heading", description="built-in name or YAML path of fuzzy-plus's Heading-FLC"
+    )
+    plus_risk: str = Field(
+        "plus_risk", description="built-in name or YAML path of fuzzy-plus's Risk-FLC"
+    )
+    plus_speed: str = Field(
+        "plus_speed", description="built-in name or YAML path of fuzzy-plus's Speed-FLC"
+    )
     remedies: Remedies = Remedies()
 
 

@@ -32,7 +32,7 @@ from typing import Any, TypeVar, cast
 import yaml
 from pydantic import BaseModel, ValidationError
 
-from fuzzynav.config import Config
+from fuzzynav.config import QUIET_DEFAULTS, SYSTEM_FIELDS, Config, NavigatorParams, names_a_file
 from fuzzynav.errors import (
     InputError,
     did_you_mean,
@@ -610,7 +610,30 @@ def load_config(name_or_path: str | os.PathLike[str]) -> Config:
     shown, stem, text = _read(name_or_path, "configs")
     data = parse_yaml(text, shown)
     data.setdefault("name", stem)
+    builtin = not isinstance(name_or_path, os.PathLike) and str(name_or_path) in (
+        _builtin_files("configs")
+    )
+    if not builtin:
+        data = _resolve_systems(data, Path(shown).resolve().parent)
     return config_from_dict(data, shown)
+
+
+def _resolve_systems(data: dict[str, Any], base: Path) -> dict[str, Any]:
+    """``data`` with each relative YAML path of a fuzzy system (``navigator.oa_flc``, ...)
+    made absolute against ``base``, the folder of the configuration file.
+
+    Built-in names and absolute paths stay as they are; values that are not text are
+    left for validation to report.
+    """
+    nav = data.get("navigator")
+    if not isinstance(nav, dict):
+        return data
+    nav = dict(nav)
+    for field in SYSTEM_FIELDS:
+        value = nav.get(field)
+        if isinstance(value, str) and names_a_file(value) and not os.path.isabs(value):
+            nav[field] = str(base / value)
+    return {**data, "navigator": nav}
 
 
 def _first_line(text: str) -> str:
@@ -707,12 +730,42 @@ def dump_config(config: Config, exclude: Any = None) -> str:
     ``exclude`` leaves fields out, as pydantic's ``model_dump`` does (e.g.
     ``{"sensors": {"position_fix"}}``); the text then no longer loads back equal.
 
+    The fields of :data:`fuzzynav.config.QUIET_DEFAULTS` (fuzzy-plus's systems,
+    ``navigator.plus_heading`` ...) are written only when they differ from their
+    defaults, so the text (and ``config_hash``) of every configuration that leaves them
+    at their defaults is what it was before they existed.
+
     Examples
     --------
     >>> config_from_dict(parse_yaml(dump_config(Config()))) == Config()
     True
+    >>> "plus_heading" in dump_config(Config())
+    False
     """
-    return _dump(config, exclude)
+    return _dump(config, _with_quiet_defaults(config, exclude))
+
+
+def _with_quiet_defaults(config: Config, exclude: Any) -> Any:
+    """``exclude`` (as pydantic takes it) plus the quiet fields at their defaults."""
+    fields = NavigatorParams.model_fields
+    quiet = {f for f in QUIET_DEFAULTS if getattr(config.navigator, f) == fields[f].default}
+    if not quiet:
+        return exclude
+    if exclude is None:
+        return {"navigator": quiet}
+    if isinstance(exclude, (set, frozenset)):
+        if "navigator" in exclude:
+            return exclude
+        exclude = {name: True for name in exclude}
+    exclude = dict(exclude)
+    nav = exclude.get("navigator")
+    if nav is None:
+        exclude["navigator"] = quiet
+    elif isinstance(nav, (set, frozenset)):
+        exclude["navigator"] = set(nav) | quiet
+    elif isinstance(nav, dict):
+        exclude["navigator"] = {**{f: True for f in quiet}, **nav}
+    return exclude
 
 
 def save_scenario(scenario: Scenario, path: str | os.PathLike[str]) -> None:

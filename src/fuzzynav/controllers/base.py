@@ -10,12 +10,15 @@ from __future__ import annotations
 import importlib
 from collections.abc import Callable, Mapping
 from dataclasses import dataclass
-from typing import Any, Protocol
+from typing import TYPE_CHECKING, Any, Protocol
 
 import numpy as np
 from numpy.typing import NDArray
 
 from fuzzynav.config import Config
+
+if TYPE_CHECKING:
+    from fuzzynav.fuzzy.system import FuzzySystem
 
 FloatArray = NDArray[np.float64]
 
@@ -212,3 +215,34 @@ def make_controller(name: str, config: Config) -> Controller:
 def controller_names() -> list[str]:
     """Names of all registered controllers (those whose module is not imported yet too)."""
     return sorted({*_CONTROLLERS, *_LAZY})
+
+
+def configured_system(config: Config, field: str) -> FuzzySystem:
+    """The fuzzy system that ``config.navigator.<field>`` names (a built-in or a YAML file).
+
+    Parameters
+    ----------
+    config
+        The run's configuration.
+    field
+        One of :data:`fuzzynav.config.SYSTEM_FIELDS`: ``"oa_flc"``, ``"to_flc"``
+        (the paper's navigator), ``"plus_heading"``, ``"plus_risk"``, ``"plus_speed"``
+        (fuzzy-plus).
+
+    Raises
+    ------
+    fuzzynav.errors.InputError
+        A missing, unreadable or invalid file, or an unknown built-in name: one line
+        naming the file, the field (``navigator.<field>``) and the reason.
+    """
+    from fuzzynav.errors import InputError
+    from fuzzynav.fuzzy.yaml_io import load_system
+
+    source = getattr(config.navigator, field)
+    try:
+        return load_system(source)
+    except OSError as exc:
+        raise InputError(source, f"navigator.{field}", exc.strerror or str(exc)) from None
+    except ValueError as exc:
+        reason = str(exc).removeprefix(f"{source}: ")
+        raise InputError(source, f"navigator.{field}", reason) from None

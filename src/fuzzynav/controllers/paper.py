@@ -921,17 +921,7 @@ def _finish_kernel(
 
 @register_controller("fuzzy", batchable=True)
 def _make_paper_navigator(config: Config) -> PaperNavigator:
-    from fuzzynav.errors import InputError
-    from fuzzynav.fuzzy.yaml_io import load_system
+    from fuzzynav.controllers.base import configured_system
 
-    systems = []
-    for field in ("oa_flc", "to_flc"):
-        source = getattr(config.navigator, field)
-        try:
-            systems.append(load_system(source))
-        except OSError as exc:
-            raise InputError(source, f"navigator.{field}", exc.strerror or str(exc)) from None
-        except ValueError as exc:
-            reason = str(exc).removeprefix(f"{source}: ")
-            raise InputError(source, f"navigator.{field}", reason) from None
-    return PaperNavigator(config, systems[0], systems[1])  # (oa_flc, to_flc)
+    oa, to = (configured_system(config, field) for field in ("oa_flc", "to_flc"))
+    return PaperNavigator(config, oa, to)

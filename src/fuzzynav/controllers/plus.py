@@ -460,17 +460,22 @@ class PlusNavigator:
 
     @classmethod
     def builtin(cls, config: Config, params: PlusParams | None = None) -> PlusNavigator:
-        """The navigator with the packaged fuzzy controllers (``plus_heading``,
-        ``plus_risk``, ``plus_speed``), as ``fuzzy-plus`` builds it, for ``params``."""
-        from fuzzynav.fuzzy.yaml_io import load_system
+        """The navigator with the fuzzy controllers the configuration names
+        (``navigator.plus_heading``, ``plus_risk``, ``plus_speed``; by default the
+        packaged ones), as ``fuzzy-plus`` builds it, for ``params``.
 
-        return cls(
-            config,
-            load_system("plus_heading"),
-            load_system("plus_risk"),
-            load_system("plus_speed"),
-            params,
+        Raises
+        ------
+        fuzzynav.errors.InputError
+            A missing or invalid controller file (naming the file and the field).
+        """
+        from fuzzynav.controllers.base import configured_system
+
+        heading, risk, speed = (
+            configured_system(config, field)
+            for field in ("plus_heading", "plus_risk", "plus_speed")
         )
+        return cls(config, heading, risk, speed, params)
 
     def reset(self, n_robots: int) -> None:
         """Forget everything: the next tick is every robot's first."""
