@@ -102,7 +102,10 @@ def worlds_of(suite: Path, config: Config) -> list[World]:
 
 
 def untuned(controller: str = "fuzzy") -> dict[str, Any]:
-    roles = {"fuzzy": ("oa_flc", "to_flc"), "fuzzy-plus": ("plus_heading", "plus_risk", "plus_speed")}
+    roles = {
+        "fuzzy": ("oa_flc", "to_flc"),
+        "fuzzy-plus": ("plus_heading", "plus_risk", "plus_speed"),
+    }
     return {r: load_system(r) for r in roles[controller]}
 
 
@@ -199,7 +202,9 @@ def test_evaluate_batched_equals_each_world_run_alone(tmp_path):
     worlds = worlds_of(suite, Config())
     cand = Candidate("fuzzy", Config(), untuned())
     got = evaluate(cand, worlds)  # one batch
-    alone = [world_outcome(run(w.scenario, Config(), seed=w.seed, controller="fuzzy")) for w in worlds]
+    alone = [
+        world_outcome(run(w.scenario, Config(), seed=w.seed, controller="fuzzy")) for w in worlds
+    ]
     assert got == alone
     ev = summarize(got)
     assert ev.objective == sum(o.score for o in alone) / len(alone)
@@ -220,11 +225,11 @@ def _walk(seed: int, generations: int = 4) -> list[bytes]:
 
 
 def test_the_search_is_fixed_by_its_seed_and_leaves_numpy_global_state_alone():
-    state = np.random.get_state()
+    state = np.random.get_state()  # noqa: NPY002  (the global state is what is checked)
     a = _walk(7)
-    after = np.random.get_state()
-    assert all(np.array_equal(u, v) for u, v in zip(state[1:2], after[1:2], strict=True))
-    np.random.seed(123)  # the global state does not matter
+    after = np.random.get_state()  # noqa: NPY002
+    assert np.array_equal(state[1], after[1]) and state[2] == after[2]
+    np.random.seed(123)  # noqa: NPY002  (the global state does not matter)
     assert _walk(7) == a
     assert _walk(8) != a
     assert default_popsize(33) == 14
@@ -292,8 +297,8 @@ def test_reference_run_stores_every_evaluation_of_the_seeded_search(slow, refere
 
 
 def test_the_written_controller_runs_as_the_best_candidate(slow, reference):
-    d, suite, _ = slow
-    db, res = reference
+    d = slow[0]
+    db = reference[0]
     best = min(rows(db).values(), key=lambda r: r["objective"])
     from fuzzynav.runlog import load_run
 
@@ -312,7 +317,7 @@ def test_the_written_controller_runs_as_the_best_candidate(slow, reference):
 
 
 def test_held_out_comparison_is_stored_and_printed(slow, reference):
-    d, suite, hold = slow
+    d, _, hold = slow
     db, res = reference
     held = rows(db, "holdout")
     best = min(rows(db).values(), key=lambda r: r["objective"])
@@ -332,7 +337,7 @@ def test_held_out_comparison_is_stored_and_printed(slow, reference):
 
 
 def test_a_rerun_replays_and_runs_nothing(slow, reference):
-    d, suite, hold = slow
+    d, suite, _ = slow
     db, _ = reference
     before = rows(db)
     res = fuzzynav(*_args(suite, db, "--workers", "2", "--out", str(d / "best")))
@@ -432,7 +437,7 @@ def _one_line(capsys: pytest.CaptureFixture[str], argv: list[str]) -> str:
 
 
 def test_bad_input_is_one_line_exit_2(slow, reference, tmp_path, capsys):
-    d, suite, hold = slow
+    suite = slow[1]
     db = tmp_path / "t.sqlite"
     base = ["tune", "--suite", str(suite), "--db", str(db), "--budget", "4", "--quiet"]
     assert "--controller: cannot tune 'apf'" in _one_line(capsys, [*base, "--controller", "apf"])

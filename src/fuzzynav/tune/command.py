@@ -113,9 +113,7 @@ def _worlds(tasks: list[Any]) -> list[World]:
             t.family,
             t.params,
             t.seed,
-            t.scenario
-            if t.scenario is not None
-            else generate(t.family, t.seed, **t.param_dict),
+            t.scenario if t.scenario is not None else generate(t.family, t.seed, **t.param_dict),
         )
         for t in tasks
     ]
@@ -123,18 +121,21 @@ def _worlds(tasks: list[Any]) -> list[World]:
 
 def _untuned(controller: str, config: Config) -> dict[str, FuzzySystem]:
     """The systems of the original files that ``config`` names, by role."""
-    from fuzzynav.errors import InputError
-    from fuzzynav.fuzzy.yaml_io import load_system
+    from fuzzynav.controllers.base import configured_system
     from fuzzynav.tune.space import ROLES
 
-    out = {}
-    for role in ROLES[controller]:
-        source = getattr(config.navigator, role, role)
-        try:
-            out[role] = load_system(source)
-        except OSError as exc:
-            raise InputError(source, f"navigator.{role}", exc.strerror or str(exc)) from None
-    return out
+    return {role: configured_system(config, role) for role in ROLES[controller]}
+
+
+def _check_name(name: str, roles: tuple[str, ...]) -> None:
+    import re
+
+    from fuzzynav.errors import InputError
+
+    if not re.fullmatch(r"[A-Za-z0-9][A-Za-z0-9_.-]*", name) or name.endswith((".yaml", ".yml")):
+        raise InputError(None, "--name", f"must be a plain file stem like 'tuned', got {name!r}")
+    if name in roles:
+        raise InputError(None, "--name", f"{name!r} is the file stem of a fuzzy system's file")
 
 
 def _digest(value: Any) -> str:
@@ -223,7 +224,6 @@ def tune(args: argparse.Namespace) -> int:
     from fuzzynav.extras import require
     from fuzzynav.io import load_config
     from fuzzynav.tune.holdout import check_no_overlap, holdout_units
-    from fuzzynav.tune.objective import World
     from fuzzynav.tune.runner import TuneError, Workers, run_holdout, run_search
     from fuzzynav.tune.search import default_popsize
     from fuzzynav.tune.space import ROLES, Candidate, make_space
@@ -233,6 +233,7 @@ def tune(args: argparse.Namespace) -> int:
         raise InputError(
             None, "--controller", f"cannot tune {args.controller!r}; tunable: {', '.join(ROLES)}"
         )
+    _check_name(args.name, ROLES[args.controller])
     require("cma", "fuzzynav tune")
     suite = load_suite(args.suite)
     tasks = expand(suite, planners=[args.controller])

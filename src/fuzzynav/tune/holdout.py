@@ -126,7 +126,9 @@ def holdout_table(
         for m in _METRICS:
             a = [x[m] for x in vt]
             b = [x[m] for x in vb]
-            both = [(x, y) for x, y in zip(a, b, strict=True) if not (math.isnan(x) or math.isnan(y))]
+            both = [
+                (x, y) for x, y in zip(a, b, strict=True) if not (math.isnan(x) or math.isnan(y))
+            ]
             entry[f"untuned_{m}"] = _mean(b)
             entry[f"tuned_{m}"] = _mean(a)
             if both:

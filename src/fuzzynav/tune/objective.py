@@ -153,12 +153,12 @@ def robot_scores(traj: Trajectory) -> tuple[list[float], list[str], list[float]]
     final = np.asarray(traj.pose[-1])
     scores, outcomes, times = [], [], []
     for i, spec in enumerate(scenario.robots):
-        e = first.get(spec.name)
-        if e is not None and e.kind == "arrived":
-            scores.append(min(1.0, float(e.time) / limit))
+        event = first.get(spec.name)
+        if event is not None and event.kind == "arrived":
+            scores.append(min(1.0, float(event.time) / limit))
             outcomes.append("arrived")
-            times.append(float(e.time))
-        elif e is not None:
+            times.append(float(event.time))
+        elif event is not None:
             scores.append(COLLISION_SCORE)
             outcomes.append("collided")
             times.append(math.nan)

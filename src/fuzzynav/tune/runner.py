@@ -85,7 +85,10 @@ def _warm_up(candidate: Candidate, world: World) -> int:
     """A worker's first task: import and load the kernels with a short run of two
     copies of ``world`` (a batch, for a batchable controller)."""
     short = World(
-        world.family, world.params, world.seed, world.scenario.model_copy(update={"time_limit": 1.0})
+        world.family,
+        world.params,
+        world.seed,
+        world.scenario.model_copy(update={"time_limit": 1.0}),
     )
     evaluate(candidate, [short, short])
     return os.getpid()
@@ -174,7 +177,7 @@ class Workers:
 
 
 class Interrupt:
-    """While active (main thread only), the first SIGINT sets :attr:`flag`; the second
+    """While active (main thread only), the first SIGINT sets ``flag``; the second
     raises :class:`KeyboardInterrupt`."""
 
     def __init__(self) -> None:
@@ -418,9 +421,7 @@ def run_holdout(
     for which, key, cand in runs:
         for unit in units:
             total += len(unit)
-            left = [
-                w for w in unit if (which, *key, w.family, w.params, w.seed) not in have
-            ]
+            left = [w for w in unit if (which, *key, w.family, w.params, w.seed) not in have]
             if left:
                 todo.append((which, key, cand, left))
     done = total - sum(len(t[3]) for t in todo)
@@ -447,9 +448,7 @@ def run_holdout(
                 try:
                     rows = fut.result()
                 except Exception as exc:
-                    raise TuneError(
-                        f"a held-out run failed: {type(exc).__name__}: {exc}"
-                    ) from exc
+                    raise TuneError(f"a held-out run failed: {type(exc).__name__}: {exc}") from exc
                 for row in rows:
                     store.write_holdout(row)
                 done += len(rows)

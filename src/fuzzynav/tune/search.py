@@ -1,6 +1,6 @@
 """The seeded CMA-ES of ``fuzzynav tune`` (the ``cma`` package, the ``tune`` extra).
 
-:class:`Search` wraps :class:`cma.CMAEvolutionStrategy` so that the same seed always
+`Search` wraps ``cma.CMAEvolutionStrategy`` so that the same seed always
 gives the same candidates: its normal draws come from a private
 ``numpy.random.Generator`` seeded from ``numpy.random.SeedSequence(seed)`` (cma's
 ``randn`` option; the global ``numpy.random`` state is neither used nor changed), and

@@ -17,9 +17,10 @@ Three spaces (``fuzzynav tune --space``):
     A few scalars of the paper navigator's configuration (:data:`GAINS`): the output
     gain, ``D_safe``, ``T_safe``, ``R_medium``. Coordinate ``z`` maps to its interval
     ``[lo, hi]`` by the algebraic sigmoid ``lo + (hi - lo) (1 + z / (1 + |z|)) / 2``
-    (only +, *, / and abs: the same bits on every machine); ``x0`` is the configuration's
-    value (kept within 1 %..99 % of the interval). Near the start a step of 0.3 moves a
-    value by about 7 % of its interval. The systems are the given ones.
+    (only additions, products, quotients and abs: the same bits on every machine);
+    ``x0`` is the configuration's value (kept within 1 %..99 % of the interval). Near
+    the start a step of 0.3 moves a value by about 7 % of its interval. The systems
+    are the given ones.
 ``both`` (:class:`CombinedSpace`)
     The membership coordinates followed by the gain coordinates.
 
@@ -48,6 +49,8 @@ __all__ = [
     "MembershipSearch",
     "SearchSpace",
     "make_space",
+    "squash",
+    "unsquash",
 ]
 
 FloatArray = NDArray[np.float64]
@@ -136,9 +139,7 @@ class MembershipSearch:
     systems : role -> the untuned system (every role of :data:`ROLES` ``[controller]``)
     """
 
-    def __init__(
-        self, controller: str, config: Config, systems: Mapping[str, FuzzySystem]
-    ) -> None:
+    def __init__(self, controller: str, config: Config, systems: Mapping[str, FuzzySystem]) -> None:
         from fuzzynav.fuzzy.params import MembershipSpace
 
         self.controller = controller
@@ -233,9 +234,7 @@ class GainSpace:
         self.dim = len(self.names)
 
     def x0(self) -> FloatArray:
-        return np.array(
-            [unsquash(float(_get(self.config, n)), lo, hi) for n, lo, hi in self.gains]
-        )
+        return np.array([unsquash(float(_get(self.config, n)), lo, hi) for n, lo, hi in self.gains])
 
     def values(self, x: ArrayLike) -> dict[str, float]:
         """Dotted field -> value at ``x``."""
@@ -292,4 +291,3 @@ def make_space(
             MembershipSearch(controller, config, systems), GainSpace(controller, config, systems)
         )
     raise ValueError(f"unknown space {kind!r}; known: {', '.join(SPACES)}")
-

@@ -46,7 +46,14 @@ from numpy.typing import NDArray
 
 from fuzzynav.errors import InputError
 
-__all__ = ["EVALUATION_COLUMNS", "StoredEvaluation", "TuneStore", "open_tune_store"]
+__all__ = [
+    "EVALUATION_COLUMNS",
+    "StoredEvaluation",
+    "TuneStore",
+    "open_tune_store",
+    "x_array",
+    "x_bytes",
+]
 
 #: The columns of ``evaluations`` and their SQLite types.
 EVALUATION_COLUMNS: dict[str, str] = {
