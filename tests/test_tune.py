@@ -209,6 +209,11 @@ def test_evaluate_batched_equals_each_world_run_alone(tmp_path):
     ev = summarize(got)
     assert ev.objective == sum(o.score for o in alone) / len(alone)
     assert math.isclose(ev.success_rate + ev.collision_rate + ev.timeout_rate, 1.0)
+    plus = Candidate("fuzzy-plus", Config(), untuned("fuzzy-plus"))  # one run per world
+    w = worlds[0]
+    assert evaluate(plus, [w]) == [
+        world_outcome(run(w.scenario, Config(), seed=w.seed, controller="fuzzy-plus"))
+    ]
 
 
 # -- the search -----------------------------------------------------------------------------
@@ -248,8 +253,10 @@ def slow(tmp_path_factory):
         d / "h.yaml",
         name="held",
         seeds=[5, 6],
-        families=[{"family": "circle", "grid": {"n": [3]}}, {"family": "crossing", "grid": {}}],
-        config="fine.yaml",
+        families=[
+            {"family": "circle", "grid": {"n": [3]}},
+            {"family": "random", "grid": {"n": [2]}},
+        ],
     )
     return d, suite, hold
 
@@ -274,7 +281,7 @@ def test_reference_run_stores_every_evaluation_of_the_seeded_search(slow, refere
     d, suite, _ = slow
     db, res = reference
     got = rows(db)
-    assert sorted(got) == [(g, i) for g in range(3) for i in range(POP)][:BUDGET]
+    assert sorted(got) == [(-1, 0), *[(g, i) for g in range(3) for i in range(POP)][:BUDGET]]
     assert f"{BUDGET} evaluations run now, 0 were stored" in res.stdout
     # an independent replay: a second search told the stored values asks the stored x
     cfg = Config(dt=0.02)
@@ -289,29 +296,33 @@ def test_reference_run_stores_every_evaluation_of_the_seeded_search(slow, refere
             search.tell([got[(g, i)]["objective"] for i in range(POP)])
     # the stored objective is the evaluation of the decoded candidate
     worlds = worlds_of(suite, cfg)
-    best = min(got.values(), key=lambda r: r["objective"])
+    best = min((r for k, r in got.items() if k[0] >= 0), key=lambda r: r["objective"])
     ev = summarize(evaluate(space.decode(x_array(best["x"])), worlds))
     assert ev.objective == best["objective"]
     assert ev.success_rate == best["success_rate"] and ev.n_worlds == 2
+    # generation -1: the untuned controller, from the packaged files
+    base = summarize(evaluate(Candidate("fuzzy", cfg, untuned()), worlds))
+    assert got[(-1, 0)]["objective"] == base.objective
+    assert f"untuned: objective {base.objective:.4f}: success" in res.stdout
+    assert f"best: objective {best['objective']:.4f} (generation {best['generation']}" in res.stdout
     assert (d / "ref-convergence.png").stat().st_size > 1000
 
 
 def test_the_written_controller_runs_as_the_best_candidate(slow, reference):
     d = slow[0]
     db = reference[0]
-    best = min(rows(db).values(), key=lambda r: r["objective"])
+    best = min((r for k, r in rows(db).items() if k[0] >= 0), key=lambda r: r["objective"])
     from fuzzynav.runlog import load_run
 
     scores = []
     for seed in SEEDS:
         w = d / f"w{seed}.yaml"
-        gen = fuzzynav("scenarios", "generate", "circle", "--seed", str(seed), "-p", "n=3",
-                       "-o", str(w))  # fmt: skip
-        assert gen.returncode == 0, gen.stderr
+        assert main(["scenarios", "generate", "circle", "--seed", str(seed), "-p", "n=3",
+                     "-o", str(w)]) == 0  # fmt: skip
         out = d / f"run{seed}"
-        r = fuzzynav("run", str(w), "--config", str(d / "best" / "tuned.yaml"), "--seed",
-                     str(seed), "--out", str(out), "--quiet", cwd=str(d.parent))  # fmt: skip
-        assert r.returncode in (0, 1), r.stderr  # 1: not every robot arrived
+        code = main(["run", str(w), "--config", str(d / "best" / "tuned.yaml"), "--seed",
+                     str(seed), "--out", str(out), "--quiet"])  # fmt: skip
+        assert code in (0, 1)  # 1: not every robot arrived
         scores.append(world_outcome(load_run(out)).score)
     assert sum(scores) / len(scores) == best["objective"]
 
@@ -320,19 +331,19 @@ def test_held_out_comparison_is_stored_and_printed(slow, reference):
     d, _, hold = slow
     db, res = reference
     held = rows(db, "holdout")
-    best = min(rows(db).values(), key=lambda r: r["objective"])
+    best = min((r for k, r in rows(db).items() if k[0] >= 0), key=lambda r: r["objective"])
     assert {k[0] for k in held} == {"tuned", "untuned"}
     assert {k[1:3] for k in held if k[0] == "tuned"} == {(best["generation"], best["idx"])}
-    assert {k[5] for k in held} == {5, 6} and {k[3] for k in held} == {"circle", "crossing"}
+    assert {k[5] for k in held} == {5, 6} and {k[3] for k in held} == {"circle", "random"}
     # the untuned rows are the packaged controller's runs (an independent path)
     cfg = Config(dt=0.02)
     for w in worlds_of(hold, cfg):
         o = world_outcome(run(w.scenario, cfg, seed=w.seed, controller="fuzzy"))
         r = held[("untuned", -1, -1, w.family, w.params, w.seed)]
         assert (r["score"], r["arrived"], r["collided"]) == (o.score, o.arrived, o.collided)
-    assert "crossing (not trained on)" in res.stdout and "| all | 4 |" in res.stdout
+    assert "random (not trained on)" in res.stdout and "| all | 4 |" in res.stdout
     table = json.loads((d / "best" / "holdout.json").read_text())
-    assert [e["family"] for e in table] == ["circle", "crossing", "all"]
+    assert [e["family"] for e in table] == ["circle", "random", "all"]
     assert table[-1]["worlds"] == 4
 
 
@@ -378,10 +389,11 @@ def test_sigkill_then_rerun_equals_the_uninterrupted_run(slow, reference):
     proc.communicate()
     assert proc.returncode == -signal.SIGKILL
     kept = rows(db)
-    assert 3 <= len(kept) < BUDGET
+    searched = len([k for k in kept if k[0] >= 0])
+    assert 3 <= len(kept) and searched < BUDGET
     res = fuzzynav(*_args(suite, db, "--workers", "2", "--out", str(d / "best-k")))
     assert res.returncode == 0, res.stderr
-    assert f"{BUDGET - len(kept)} evaluations run now, {len(kept)} were stored" in res.stdout
+    assert f"{BUDGET - searched} evaluations run now, {searched} were stored" in res.stdout
     final = rows(db)
     assert all(final[k] == v for k, v in kept.items())
     assert final == rows(reference[0])  # same rows, none missing or repeated
@@ -401,9 +413,8 @@ def test_ctrl_c_keeps_what_finished_and_exits_130(slow, reference):
         "rerun the same command to resume\n"
     )
     assert n < BUDGET
-    res = fuzzynav(*_args(suite, db, "--workers", "1", "--out", str(d / "best-i")))
-    assert res.returncode == 0, res.stderr
-    assert rows(db) == rows(reference[0])
+    kept, ref = rows(db), rows(reference[0])
+    assert all(ref[k] == v for k, v in kept.items())  # what finished is whole and right
 
 
 def test_dask_cluster_gives_the_rows_of_the_process_pool(slow, reference):

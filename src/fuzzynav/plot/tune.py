@@ -2,8 +2,8 @@
 
 :func:`plot_convergence` draws every evaluation's objective (dots), the best so far (a
 step line) and each generation's best (crosses, at the generation's last evaluation),
-against the evaluation's number (1 = the first evaluation of generation 0). Lower is
-better (:mod:`fuzzynav.tune.objective`).
+against the evaluation's number (1 = the first evaluation of generation 0), and the
+untuned controller's objective (a dashed line). Lower is better (:mod:`fuzzynav.tune.objective`).
 
 Examples
 --------
@@ -28,6 +28,8 @@ def plot_convergence(
     objectives: Sequence[float],
     generations: Sequence[int],
     ax: Axes | None = None,
+    *,
+    untuned: float | None = None,
     **kwargs: Any,
 ) -> list[Artist]:
     """Plot a search's objective values in evaluation order.
@@ -37,13 +39,14 @@ def plot_convergence(
     objectives : (E,) each evaluation's objective, in (generation, index) order
     generations : (E,) the generation of each
     ax : axes to draw on; a new figure if None
+    untuned : the untuned controller's objective, drawn as a dashed line (None: not drawn)
     **kwargs : passed to the dots' ``ax.plot`` (matplotlib ``Line2D`` properties; an
         unknown one raises ``AttributeError``)
 
     Returns
     -------
     list of Artist
-        The dots, the best-so-far line, the generations' bests.
+        The dots, the best-so-far line, the generations' bests (and the untuned line).
     """
     f = np.asarray(objectives, dtype=float)
     gen = np.asarray(generations, dtype=int)
@@ -63,17 +66,22 @@ def plot_convergence(
     (cross,) = ax.plot(
         n[ends], gbest, linestyle="none", marker="x", color="C3", label="best of its generation"
     )
+    artists: list[Artist] = [dots, line, cross]
+    if untuned is not None:
+        artists.append(ax.axhline(untuned, color="k", linestyle="--", linewidth=1, label="untuned"))
     ax.set_xlabel("evaluation")
     ax.set_ylabel("objective (lower is better)")
     ax.legend(loc="upper right", fontsize=8)
-    return [dots, line, cross]
+    return artists
 
 
-def convergence_figure(objectives: Sequence[float], generations: Sequence[int]) -> Any:
+def convergence_figure(
+    objectives: Sequence[float], generations: Sequence[int], *, untuned: float | None = None
+) -> Any:
     """A stand-alone :class:`~matplotlib.figure.Figure` (no pyplot state) with
     :func:`plot_convergence`."""
     from matplotlib.figure import Figure
 
     fig = Figure(figsize=(6.0, 3.6), layout="constrained")
-    plot_convergence(objectives, generations, fig.subplots())
+    plot_convergence(objectives, generations, fig.subplots(), untuned=untuned)
     return fig

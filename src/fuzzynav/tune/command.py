@@ -295,6 +295,7 @@ def tune(args: argparse.Namespace) -> int:
                 popsize=popsize,
                 workers=workers,
                 progress=bar,
+                baseline=x0,
             )
         except KeyboardInterrupt:
             workers.close(kill=True)
@@ -325,13 +326,14 @@ def tune(args: argparse.Namespace) -> int:
         )
         if summary.stopped:
             print(f"CMA-ES stopped before the budget: {', '.join(summary.stopped)}")
-        first = summary.evaluations[0]
-        print(
-            f"best: objective {best.objective:.4f} (generation {best.generation}, candidate "
-            f"{best.idx}; the first candidate: {first.objective:.4f}): success "
-            f"{_rate(best.success_rate)}, collisions {_rate(best.collision_rate)}, mean time "
-            f"to goal {_rate(best.mean_time)} s"
-        )
+        for label, e in (("untuned", summary.baseline), ("best", best)):
+            if e is None:
+                continue
+            which = f" (generation {e.generation}, candidate {e.idx})" if e.generation >= 0 else ""
+            print(
+                f"{label}: objective {e.objective:.4f}{which}: success {_rate(e.success_rate)}, "
+                f"collisions {_rate(e.collision_rate)}, mean time to goal {_rate(e.mean_time)} s"
+            )
         from fuzzynav.tune.store import x_array
 
         tuned = space.decode(x_array(best.x))
@@ -383,7 +385,9 @@ def _write_outputs(
     from fuzzynav.plot.tune import convergence_figure
 
     fig = convergence_figure(
-        [e.objective for e in summary.evaluations], [e.generation for e in summary.evaluations]
+        [e.objective for e in summary.evaluations],
+        [e.generation for e in summary.evaluations],
+        untuned=None if summary.baseline is None else summary.baseline.objective,
     )
     atomic_write(plot, lambda p: fig.savefig(p, dpi=120, format="png"))
     written = [plot]

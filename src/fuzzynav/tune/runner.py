@@ -215,6 +215,7 @@ class TuneSummary:
     best : the stored evaluation with the lowest objective within the budget (ties:
         the earliest), or None
     evaluations : every evaluation within the budget, in (generation, idx) order
+    baseline : the stored evaluation of the untuned controller, or None
     """
 
     evaluated: int = 0
@@ -224,6 +225,7 @@ class TuneSummary:
     stopped: dict[str, Any] = field(default_factory=dict)
     best: StoredEvaluation | None = None
     evaluations: list[StoredEvaluation] = field(default_factory=list)
+    baseline: StoredEvaluation | None = None
 
 
 def run_search(
@@ -237,6 +239,7 @@ def run_search(
     workers: Workers | None = None,
     progress: Callable[[int, int], None] | None = None,
     stop: threading.Event | None = None,
+    baseline: Candidate | None = None,
 ) -> TuneSummary:
     """Run (or resume) the search until ``budget`` evaluations are stored (module
     docstring).
@@ -252,6 +255,8 @@ def run_search(
     workers : where to evaluate (default: a local pool, all cores)
     progress : called as ``progress(stored, budget)``
     stop : an event that, once set, stops the search like Ctrl-C
+    baseline : the untuned controller: evaluated once, beside generation 0, and stored
+        as generation -1, idx 0 (``x`` = ``space.x0()``); not counted in the budget
 
     Raises
     ------
@@ -266,6 +271,8 @@ def run_search(
     for e in store.evaluations():
         stored.setdefault(e.generation, {})[e.idx] = e
     summary = TuneSummary()
+    base_have = stored.setdefault(-1, {})
+    base_values: dict[int, float] = {}
     done = 0
     g = 0
     if progress is not None:
@@ -289,29 +296,32 @@ def run_search(
                         )
                 values = {i: e.objective for i, e in have.items() if i < n}
                 summary.replayed += len(values)
-                missing = [i for i in range(n) if i not in have]
+                # jobs: (generation, idx, candidate, x, the values and rows they go to)
+                jobs = [(g, i, space.decode(xs[i]), xs[i], values, have)
+                        for i in range(n) if i not in have]  # fmt: skip
+                if g == 0 and baseline is not None and 0 not in base_have:
+                    jobs.insert(0, (-1, 0, baseline, space.x0(), base_values, base_have))
                 if progress is not None:
                     progress(done + len(values), budget)
-                in_flight: dict[Future[dict[str, Any]], int] = {}
-                while missing or in_flight:
+                in_flight: dict[Future[dict[str, Any]], tuple[Any, ...]] = {}
+                while jobs or in_flight:
                     if interrupt.flag.is_set() or (stop is not None and stop.is_set()):
                         summary.interrupted = True
                         break
                     executor = pool.get()
-                    while missing and len(in_flight) < pool.window:
-                        i = missing.pop(0)
-                        fut = executor.submit(evaluation_row, space.decode(xs[i]), worlds)
-                        in_flight[fut] = i
+                    while jobs and len(in_flight) < pool.window:
+                        job = jobs.pop(0)
+                        in_flight[executor.submit(evaluation_row, job[2], worlds)] = job
                     finished, _ = wait(list(in_flight), timeout=_POLL, return_when=FIRST_COMPLETED)
                     for fut in finished:
-                        i = in_flight.pop(fut)
-                        _store(store, fut, g, i, xs[i], values, summary, have)
+                        jg, ji, _, jx, jvalues, jhave = in_flight.pop(fut)
+                        _store(store, fut, jg, ji, jx, jvalues, summary, jhave)
                         if progress is not None:
                             progress(done + len(values), budget)
                 if summary.interrupted:
-                    for fut, i in in_flight.items():  # store what finished meanwhile
+                    for fut, (jg, ji, _, jx, jvalues, jhave) in in_flight.items():
                         if fut.done() and not fut.cancelled() and fut.exception() is None:
-                            _store(store, fut, g, i, xs[i], values, summary, have)
+                            _store(store, fut, jg, ji, jx, jvalues, summary, jhave)
                         else:
                             fut.cancel()
                     summary.evaluations += [have[i] for i in range(n) if i in have]
@@ -325,6 +335,7 @@ def run_search(
         if workers is None:
             pool.close(kill=summary.interrupted)
     summary.generations = g + (1 if summary.interrupted else 0)
+    summary.baseline = base_have.get(0)
     if summary.evaluations:
         summary.best = min(summary.evaluations, key=lambda e: e.objective)
     return summary
@@ -348,7 +359,7 @@ def _store(
         ) from exc
     full = {"generation": g, "idx": i, "x": x_bytes(x), **row}
     store.write_evaluation(full)
-    summary.evaluated += 1
+    summary.evaluated += g >= 0
     values[i] = float(row["objective"])
     have[i] = StoredEvaluation(
         g,
