@@ -466,3 +466,36 @@ def test_bad_input_is_one_line_exit_2(slow, reference, tmp_path, capsys):
     err = _one_line(capsys, [*_args(suite, ref, "--out", str(tmp_path / "b")), "--seed", "4"])
     assert f"{ref}: seed: the database was made with seed 3, not 4" in err
     assert not db.exists() or count(db) == 0
+
+
+def test_raising_the_budget_continues_the_search(tmp_path):
+    from concurrent.futures import ThreadPoolExecutor
+
+    from fuzzynav.tune.runner import Workers, run_search
+    from fuzzynav.tune.store import open_tune_store
+
+    worlds = worlds_of(write_suite(tmp_path / "s.yaml"), Config())
+    space = make_space("gains", "fuzzy", Config(), untuned())
+
+    def search(db: Path, budget: int) -> list[Any]:
+        pool = Workers(2, make_executor=lambda: ThreadPoolExecutor(2))
+        with open_tune_store(db) as store:
+            s = run_search(space, worlds, store, budget=budget, seed=5, popsize=POP, workers=pool)
+        pool.close()
+        return [(e.generation, e.idx, e.x, e.objective) for e in s.evaluations]
+
+    first = search(tmp_path / "a.sqlite", 6)  # one generation and a half
+    assert [k[:2] for k in first] == [(0, 0), (0, 1), (0, 2), (0, 3), (1, 0), (1, 1)]
+    more = search(tmp_path / "a.sqlite", 10)
+    assert more[:6] == first
+    assert more == search(tmp_path / "b.sqlite", 10)  # as if asked for 10 at once
+    assert rows(tmp_path / "a.sqlite") == rows(tmp_path / "b.sqlite")
+    # a database whose candidates are not this search's is refused, not silently reused
+    conn = sqlite3.connect(tmp_path / "a.sqlite")
+    conn.execute("UPDATE evaluations SET x = ? WHERE generation = 1 AND idx = 0", (b"\0" * 32,))
+    conn.commit()
+    conn.close()
+    from fuzzynav.tune.runner import TuneError
+
+    with pytest.raises(TuneError, match="candidate 0 of generation 1 is not the one stored"):
+        search(tmp_path / "a.sqlite", 10)

@@ -670,7 +670,7 @@ def build_parser() -> argparse.ArgumentParser:
     b.add_argument(
         "--suite",
         required=True,
-        help="built-in suite (smoke, standard, standard-noisy, standard-noisy-fix, dev) "
+        help="built-in suite (smoke, standard, standard-noisy, standard-noisy-fix, dev, tune) "
         "or YAML path",
     )
     b.add_argument("--planners", type=bc.planners_arg, help="e.g. fuzzy,apf (default: suite's)")

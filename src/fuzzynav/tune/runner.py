@@ -102,6 +102,9 @@ class Workers:
     workers : local processes (default: the number of cores); ignored with ``scheduler``
     scheduler : address of a Dask scheduler (``tcp://HOST:8786``)
     warm : (candidate, world) of a short run each local worker does first
+    make_executor : makes the executor instead (any :class:`concurrent.futures.Executor`,
+        e.g. a thread pool in tests); ``workers`` then only sets how many evaluations
+        are submitted at once
     """
 
     def __init__(
@@ -109,10 +112,12 @@ class Workers:
         workers: int | None = None,
         scheduler: str | None = None,
         warm: tuple[Candidate, World] | None = None,
+        make_executor: Callable[[], Executor] | None = None,
     ) -> None:
         self.n = workers or os.cpu_count() or 1
         self.scheduler = scheduler
         self.warm = warm
+        self.make_executor = make_executor
         self._executor: Executor | None = None
         self._close: Callable[[], None] = lambda: None
         self.name = ""
@@ -120,7 +125,10 @@ class Workers:
     def get(self) -> Executor:
         """The executor (started now if it is not yet)."""
         if self._executor is None:
-            if self.scheduler:
+            if self.make_executor is not None:
+                self._executor = self.make_executor()
+                self.name = "the given executor"
+            elif self.scheduler:
                 self._executor = self._dask(self.scheduler)
             else:
                 from fuzzynav.bench.runner import local_executor
