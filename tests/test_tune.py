@@ -499,3 +499,48 @@ def test_raising_the_budget_continues_the_search(tmp_path):
 
     with pytest.raises(TuneError, match="candidate 0 of generation 1 is not the one stored"):
         search(tmp_path / "a.sqlite", 10)
+
+
+@pytest.mark.parametrize(
+    "module",
+    ["fuzzynav.tune.space", "fuzzynav.tune.search", "fuzzynav.tune.holdout", "fuzzynav.plot.tune"],
+)
+def test_docstring_examples(module):
+    import doctest
+    import importlib
+
+    result = doctest.testmod(importlib.import_module(module), optionflags=doctest.ELLIPSIS)
+    assert result.failed == 0 and result.attempted > 0
+
+
+def test_holdout_table_pairs_worlds_and_gives_the_paired_differences():
+    pytest.importorskip("scipy")
+    from fuzzynav.tune.holdout import format_table, holdout_table
+
+    def row(which, fam, seed, arrived, collided, time_sum, key=(-1, -1)):
+        return {"which": which, "generation": key[0], "idx": key[1], "family": fam,
+                "params": "{}", "seed": seed, "score": 0.0, "n_robots": 4,
+                "arrived": arrived, "collided": collided, "time_sum": time_sum}  # fmt: skip
+
+    rows_ = []
+    for seed, (ua, ta) in enumerate([(1, 3), (2, 2), (0, 4)]):  # family a: tuned better
+        rows_ += [row("untuned", "a", seed, ua, 1, 10.0 * ua), row("tuned", "a", seed, ta, 0,
+                  12.0 * ta, (2, 1))]  # fmt: skip
+    rows_ += [row("untuned", "b", 9, 2, 0, 40.0), row("tuned", "b", 9, 2, 0, 30.0, (2, 1))]
+    rows_ += [row("tuned", "b", 9, 4, 0, 4.0, (1, 0))]  # another candidate's: left out
+    table = holdout_table(rows_, (2, 1), trained_families={"a"})
+    a, b, every = table
+    assert (a["family"], a["trained"], a["worlds"]) == ("a", True, 3)
+    assert (b["family"], b["trained"], b["worlds"]) == ("b", False, 1)
+    assert every["family"] == "all" and every["worlds"] == 4
+    assert math.isclose(a["untuned_success_rate"], 3 / 12) and math.isclose(
+        a["tuned_success_rate"], 9 / 12
+    )
+    assert math.isclose(a["diff_success_rate"], 0.5)
+    assert math.isclose(a["diff_collision_rate"], -0.25)
+    assert a["low_collision_rate"] == a["high_collision_rate"] == a["diff_collision_rate"]
+    assert a["low_success_rate"] <= a["diff_success_rate"] <= a["high_success_rate"]
+    # time: only worlds where both brought a robot home (seeds 0 and 1 of a)
+    assert math.isclose(a["diff_mean_time"], 2.0) and math.isclose(b["diff_mean_time"], -5.0)
+    text = format_table(table)
+    assert "| b (not trained on) | 1 |" in text and text.count("\n") == 4

@@ -76,7 +76,9 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument(
         "--budget", type=int_at_least(1), required=True, help="candidate evaluations to run"
     )
-    p.add_argument("--seed", type=int_at_least(0), default=0, help="seed of the search")
+    p.add_argument(
+        "--seed", type=int_at_least(0), default=0, help="seed of the search (default: %(default)s)"
+    )
     p.add_argument(
         "--popsize", type=int_at_least(2), help="candidates per generation (default: cma's)"
     )
