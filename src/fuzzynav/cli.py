@@ -670,8 +670,8 @@ def build_parser() -> argparse.ArgumentParser:
     b.add_argument(
         "--suite",
         required=True,
-        help="built-in suite (smoke, standard, standard-noisy, standard-noisy-fix, dev, tune) "
-        "or YAML path",
+        help="built-in suite (smoke, standard, standard-noisy, standard-noisy-fix, dev, tune, "
+        "tune-plus) or YAML path",
     )
     b.add_argument("--planners", type=bc.planners_arg, help="e.g. fuzzy,apf (default: suite's)")
     b.add_argument("--seeds", type=bc.seeds_arg, help="N (0..N-1), A..B or 3,5,8 (default: suite)")

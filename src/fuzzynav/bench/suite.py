@@ -293,7 +293,7 @@ def builtin_suites() -> dict[str, str]:
     Examples
     --------
     >>> sorted(builtin_suites())
-    ['dev', 'smoke', 'standard', 'standard-noisy', 'standard-noisy-fix', 'tune']
+    ['dev', 'smoke', 'standard', 'standard-noisy', 'standard-noisy-fix', 'tune', 'tune-plus']
     """
     from fuzzynav.io import _builtin_files
 
