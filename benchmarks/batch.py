@@ -17,6 +17,11 @@ arrived or collided: the table gives the mean ticks per world), the paper's navi
   (spawned and warmed up before the clock starts; the start-up is reported apart),
   trajectories sent back to the parent.
 
+With ``--old-tree DIR`` (a checkout of the code before batching, e.g. a ``git worktree`` of
+a283f0b), the first row is that code's ``run()`` per world on the same worlds, in a child
+process with ``DIR/src`` first on its path (its start-up not timed): today's code beside the
+new in one run, as the issue asks.
+
 Besides the wall-clock rate, each row gives evaluations per CPU-second (``process_time``
 of the process, or the sum over the workers; the workers generate their scenarios before
 their clock starts): on a machine shared with other jobs the wall-clock rate of 2
@@ -26,8 +31,8 @@ Every measurement logs outcomes only (``log_every = 0``, what an evaluation need
 single runs of the same worlds. The kernels are compiled (and cached) by a warm-up first.
 
 Usage: ``python benchmarks/batch.py [--sizes 1,10,100,1000] [--single-worlds 20]
-[--workers 2] [--chunk 100] [--log-every 0] [--append]`` (``--append`` adds the table to
-``benchmarks/RESULTS.md``).
+[--workers 2] [--chunk 100] [--log-every 0] [--old-tree DIR] [--append]`` (``--append``
+adds the table to ``benchmarks/RESULTS.md``).
 """
 
 from __future__ import annotations
@@ -65,6 +70,40 @@ def _chunk(args: tuple[int, int, int]) -> tuple[list, float]:
     return out, time.process_time() - c0
 
 
+_OLD_CHILD = """
+import json, sys, time
+sys.path.insert(0, sys.argv[1])
+from fuzzynav.families import generate
+from fuzzynav.simulate import run
+n, le = int(sys.argv[2]), int(sys.argv[3])
+worlds = [generate("random", 1000 + i).model_copy(update={"time_limit": 100.0}) for i in range(n)]
+run(worlds[0], log_every=le)
+t0, c0 = time.perf_counter(), time.process_time()
+out = [run(s, log_every=le) for s in worlds]
+wall, cpu = time.perf_counter() - t0, time.process_time() - c0
+ticks = sum(round(t.t[-1] / 0.1) for t in out) / n
+print(json.dumps([wall, cpu, ticks, sys.modules["fuzzynav"].__file__]))
+"""
+
+
+def _old_tree(tree: Path, n: int, log_every: int) -> tuple[float, float, float]:
+    """``run()`` per world of the code in ``tree``: (wall, CPU seconds, mean ticks)."""
+    import json
+    import subprocess
+    import sys
+
+    src = str((tree / "src").resolve())
+    env = {**os.environ, "PYTHONPATH": src}
+    res = subprocess.run(
+        [sys.executable, "-c", _OLD_CHILD, src, str(n), str(log_every)],
+        capture_output=True, text=True, env=env, check=True,
+    )  # fmt: skip
+    wall, cpu, ticks, where = json.loads(res.stdout.strip().splitlines()[-1])
+    if not where.startswith(src):
+        raise SystemExit(f"the old tree's child imported {where}, not {src}")
+    return wall, cpu, ticks
+
+
 def _cpu() -> str:
     try:
         for line in Path("/proc/cpuinfo").read_text().splitlines():
@@ -82,6 +121,7 @@ def main() -> None:
     ap.add_argument("--workers", type=int, default=2)
     ap.add_argument("--log-every", type=int, default=0)
     ap.add_argument("--chunk", type=int, default=100)
+    ap.add_argument("--old-tree", type=Path, default=None)
     ap.add_argument("--append", action="store_true")
     args = ap.parse_args()
     sizes = [int(s) for s in args.sizes.split(",")]
@@ -96,11 +136,15 @@ def main() -> None:
     load = os.getloadavg()
     rows: list[tuple[str, int, float, float, float, float]] = []
 
+    n1 = args.single_worlds
+    if args.old_tree is not None:
+        wall, cpu, ticks = _old_tree(args.old_tree, n1, le)
+        rows.append(("run() per world, old tree", n1, wall, n1 / wall, n1 / cpu, ticks))
+        print(rows[-1], flush=True)
     t0, c0 = time.perf_counter(), time.process_time()
     singles = [run(s, log_every=le) for s in worlds[: args.single_worlds]]
     wall, cpu = time.perf_counter() - t0, time.process_time() - c0
     ticks = float(np.mean([round(t.t[-1] / 0.1) for t in singles]))
-    n1 = args.single_worlds
     rows.append(("run() per world", n1, wall, n1 / wall, n1 / cpu, ticks))
 
     same = True
@@ -158,7 +202,9 @@ def main() -> None:
         f"{load[0]:.2f} {load[1]:.2f} {load[2]:.2f} at the start (other jobs were running).",
         "",
         f"`python benchmarks/batch.py --sizes {args.sizes} --single-worlds "
-        f"{args.single_worlds} --workers {args.workers} --chunk {ch} --log-every {le}`: "
+        f"{args.single_worlds} --workers {args.workers} --chunk {ch} --log-every {le}"
+        + (f" --old-tree {args.old_tree}" if args.old_tree else "")
+        + "`: "
         "`random` "
         "family (4 robots, 8 disks, walls), time limit 1,000 ticks, `fuzzy`, default "
         f"config, log_every {le}.",
