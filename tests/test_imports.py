@@ -137,7 +137,9 @@ def test_fuzzynav_has_no_import_circle() -> None:
     assert not found, "import circles: " + " | ".join(_describe(graph, g) for g in found)
 
 
-@pytest.mark.parametrize("module", ["fuzzynav.simulate", "fuzzynav.sim.simulator"])
+@pytest.mark.parametrize(
+    "module", ["fuzzynav.simulate", "fuzzynav.sim.simulator", "fuzzynav.sim.batch"]
+)
 def test_the_loop_imports_no_private_name_of_another_module(module: str) -> None:
     path = _module_names(SRC, "fuzzynav")[module]
     tree = ast.parse(path.read_text(encoding="utf-8"))

@@ -47,8 +47,10 @@ from fuzzynav.spatial import nearest_along_beams, noiseless_readings
 
 __all__ = [
     "N_SENSORS",
+    "RANGE_MARGIN",
     "SENSOR_BEARINGS_DEG",
     "SENSOR_BEARINGS_RAD",
+    "beam_cos_sin",
     "read_sensors",
     "sensor_directions",
 ]
@@ -64,7 +66,13 @@ _BLOCK_PAIRS = 1 << 16
 _BLOCK_ELEMENTS = 1 << 14
 #: Relative margin on the range when choosing the bodies to examine, so that the
 #: choice never drops a body whose reading rounds to just below rho.
-_RANGE_MARGIN = 1e-9
+RANGE_MARGIN = 1e-9
+
+
+def beam_cos_sin(params: SensorParams) -> tuple[float, float]:
+    """``(cos beta, sin beta)`` of the beams' half-angle ``params.beam_half_angle``
+    [deg], as every sensing kernel takes them (the same bits wherever computed)."""
+    return _half_angle_cos_sin(float(np.radians(params.beam_half_angle)))
 
 
 def sensor_directions(headings: ArrayLike) -> FloatArray:
@@ -200,7 +208,7 @@ def read_sensors(
             cb,
             sb,
             rho,
-            _RANGE_MARGIN,
+            RANGE_MARGIN,
             np.ascontiguousarray(centers),
             np.ascontiguousarray(radii),
             np.ascontiguousarray(wa),
@@ -275,7 +283,7 @@ def _nearest_bodies(
     n_disks = centers.shape[0]
     dist = np.full((n, N_SENSORS), np.inf)
     idx = np.full((n, N_SENSORS), -1, dtype=np.intp)
-    reach = rho + _RANGE_MARGIN * (1.0 + rho) + body_radii[:, None]  # (n, 1)
+    reach = rho + RANGE_MARGIN * (1.0 + rho) + body_radii[:, None]  # (n, 1)
     if n_disks > 0:
         dx = centers[None, :, 0] - origins[:, None, 0]  # (n, B)
         dy = centers[None, :, 1] - origins[:, None, 1]
@@ -395,7 +403,7 @@ def bind_reader(
             c, h, body_radii, dc, dr, self_index, walls_a, walls_b, params, rngs=generators
         )[0]
     rho = float(params.range)
-    cb, sb = _half_angle_cos_sin(float(np.radians(params.beam_half_angle)))
+    cb, sb = beam_cos_sin(params)
     r_body = np.ascontiguousarray(body_radii)
     self_index64 = self_index.astype(np.int64)
     wa = np.ascontiguousarray(walls_a)
@@ -411,7 +419,7 @@ def bind_reader(
             cb,
             sb,
             rho,
-            _RANGE_MARGIN,
+            RANGE_MARGIN,
             dc,
             dr,
             wa,

@@ -43,12 +43,11 @@ from fuzzynav.controllers.base import (
     is_batchable,
     make_controller,
 )
-from fuzzynav.geometry import _half_angle_cos_sin
 from fuzzynav.kinematics import advance
 from fuzzynav.record import ARRIVED, COLLIDED, Event, SnapshotSeries
 from fuzzynav.scenario import Scenario
 from fuzzynav.sensor_layout import N_SENSORS, SENSOR_BEARINGS_RAD
-from fuzzynav.sensors import _RANGE_MARGIN
+from fuzzynav.sensors import RANGE_MARGIN, beam_cos_sin
 from fuzzynav.sim.log import (
     MAX_LOG_BYTES,
     log_rows,
@@ -402,7 +401,7 @@ class BatchSimulator:
         self._dist = np.zeros(n)
         self._pending = np.zeros(n_w, dtype=bool)
         self._readings = np.zeros((n, N_SENSORS))
-        self._cb, self._sb = _half_angle_cos_sin(float(np.radians(cfg.sensors.beam_half_angle)))
+        self._cb, self._sb = beam_cos_sin(cfg.sensors)
         # the log of all worlds: row j of world w is its j-th logged tick, which is the
         # same tick for every world (see _row); each world writes only its own robots
         rows = log_rows(self._max_ticks, self.log_every)
@@ -578,7 +577,7 @@ class BatchSimulator:
             self._cb,
             self._sb,
             float(cfg.sensors.range),
-            _RANGE_MARGIN,
+            RANGE_MARGIN,
             self._disk_c,
             self._disk_r,
             self._d_off,
