@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import dataclasses
 from pathlib import Path
 
 import matplotlib
@@ -14,8 +15,15 @@ import pytest
 from matplotlib.collections import QuadMesh
 from matplotlib.figure import Figure
 
-from fuzzynav.fuzzy import evaluate, load_system
-from fuzzynav.plot.fuzzy import controller_figure, plot_memberships, plot_surface, plot_variable
+from fuzzynav.fuzzy import evaluate, load_system, memberships
+from fuzzynav.fuzzy.system import FuzzySystem, Term
+from fuzzynav.plot.fuzzy import (
+    comparison_figure,
+    controller_figure,
+    plot_memberships,
+    plot_surface,
+    plot_variable,
+)
 
 
 @pytest.fixture(autouse=True)
@@ -97,3 +105,54 @@ def test_controller_figure(name: str, tmp_path: Path) -> None:
     assert n_lines == sum(len(v.terms) for v in (*system.inputs, *system.outputs))
     fig.savefig(tmp_path / "c.png")
     assert (tmp_path / "c.png").stat().st_size > 0
+
+
+def _shifted(system: FuzzySystem, shift: float) -> FuzzySystem:
+    """``system`` with every inner breakpoint of its first input moved by ``shift``
+    (kept inside the universe), for a tuned-looking copy."""
+    var = system.inputs[0]
+    lo, hi = var.universe
+    terms = [
+        Term(t.name, tuple(min(max(p + shift, lo), hi) if lo < p < hi else p for p in t.params))
+        for t in var.terms
+    ]
+    return dataclasses.replace(
+        system, inputs=(dataclasses.replace(var, terms=tuple(terms)), *system.inputs[1:])
+    )
+
+
+def test_comparison_figure_draws_tuned_over_original() -> None:
+    original = load_system("to_flc")
+    tuned = _shifted(original, 0.5)
+    assert tuned != original
+    fig = comparison_figure([tuned], [original], title="t")
+    variables = (*original.inputs, *original.outputs)
+    panels = [ax for ax in fig.axes if ax.get_lines()]
+    assert len(panels) == len(variables)
+    for k, var in enumerate(variables):
+        lines = panels[k].get_lines()
+        names = list(var.term_names)
+        assert [ln.get_label() for ln in lines] == names + [f"{n} (original)" for n in names]
+        tuned_var = (*tuned.inputs, *tuned.outputs)[k]
+        for j in range(len(var.terms)):
+            for line, v in ((lines[j], tuned_var), (lines[len(names) + j], var)):
+                x, y = (np.asarray(a, dtype=float) for a in line.get_data())
+                # the drawn polyline is the membership function at its breakpoints
+                assert np.array_equal(y, memberships(v, x)[:, j])
+            assert lines[j].get_color() == lines[len(names) + j].get_color()
+            assert lines[len(names) + j].get_linestyle() == "--"
+    # the first input's tuned lines differ from the originals; the others do not
+    first = panels[0].get_lines()
+    n0 = len(original.inputs[0].terms)
+    assert any(
+        not np.array_equal(first[j].get_ydata(), first[n0 + j].get_ydata())
+        or not np.array_equal(first[j].get_xdata(), first[n0 + j].get_xdata())
+        for j in range(n0)
+    )
+
+
+def test_comparison_figure_refuses_different_structures() -> None:
+    with pytest.raises(ValueError, match="differ"):
+        comparison_figure([load_system("oa_flc")], [load_system("to_flc")])
+    with pytest.raises(ValueError, match="against"):
+        comparison_figure([load_system("oa_flc")], [])

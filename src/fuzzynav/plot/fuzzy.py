@@ -25,7 +25,13 @@ from numpy.typing import NDArray
 
 from fuzzynav.fuzzy import FuzzySystem, Variable, evaluate, memberships
 
-__all__ = ["controller_figure", "plot_memberships", "plot_surface", "plot_variable"]
+__all__ = [
+    "comparison_figure",
+    "controller_figure",
+    "plot_memberships",
+    "plot_surface",
+    "plot_variable",
+]
 
 
 def _new_axes(n: int, width: float = 3.2, height: float = 2.4) -> list[Axes]:
@@ -223,4 +229,69 @@ def controller_figure(system: FuzzySystem, *, resolution: int = 181) -> Figure:
     if system.description:
         title += ": " + system.description.split(". ")[0].rstrip(".")
     fig.suptitle(title)
+    return fig
+
+
+def comparison_figure(
+    tuned: Sequence[FuzzySystem],
+    original: Sequence[FuzzySystem],
+    *,
+    title: str = "",
+) -> Figure:
+    """The membership functions of tuned systems drawn over their originals.
+
+    One row per system, one panel per variable (inputs, then outputs); in each panel
+    every term of the tuned system as a solid line and the same term of the original
+    as a dashed line of the same colour. Used by ``docs/tuning.md``.
+
+    Parameters
+    ----------
+    tuned, original
+        Systems of the same structure, pairwise (same names, variables and terms).
+    title
+        The figure's title.
+
+    Returns
+    -------
+    Figure
+        A stand-alone figure; ``fig.axes[k].get_lines()`` holds, for panel ``k``, the
+        tuned lines (one per term, labelled with the term name) and then the original
+        ones (labelled ``"<term> (original)"``).
+
+    Raises
+    ------
+    ValueError
+        The two lists differ in length, or a pair differs in its variables or terms.
+    """
+    if len(tuned) != len(original):
+        raise ValueError(f"{len(tuned)} tuned systems against {len(original)} originals")
+    for t_sys, o_sys in zip(tuned, original, strict=True):
+        t_vars = [(v.name, v.term_names) for v in (*t_sys.inputs, *t_sys.outputs)]
+        o_vars = [(v.name, v.term_names) for v in (*o_sys.inputs, *o_sys.outputs)]
+        if t_vars != o_vars:
+            raise ValueError(
+                f"{t_sys.name!r} and {o_sys.name!r} differ in their variables or terms"
+            )
+    width = max((len(s.inputs) + len(s.outputs) for s in tuned), default=1)
+    fig = Figure(figsize=(3.2 * width, 2.6 * max(1, len(tuned))), layout="constrained")
+    grid = fig.subplots(max(1, len(tuned)), width, squeeze=False)
+    for row, (t_sys, o_sys) in enumerate(zip(tuned, original, strict=True)):
+        t_vars = (*t_sys.inputs, *t_sys.outputs)
+        o_vars = (*o_sys.inputs, *o_sys.outputs)
+        for col in range(width):
+            ax = grid[row][col]
+            if col >= len(t_vars):
+                ax.set_axis_off()
+                continue
+            lines = plot_variable(t_vars[col], ax)
+            x = _breakpoints(o_vars[col])
+            mu = memberships(o_vars[col], x)
+            for k, term in enumerate(o_vars[col].terms):
+                ax.plot(
+                    x, mu[:, k], linestyle="--", linewidth=1.0, alpha=0.8,
+                    color=lines[k].get_color(), label=f"{term.name} (original)",
+                )  # fmt: skip
+            ax.set_title(f"{t_sys.name}: {t_vars[col].name}", fontsize=9)
+    if title:
+        fig.suptitle(title)
     return fig
