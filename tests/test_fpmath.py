@@ -88,6 +88,28 @@ def test_atan2_special_values_follow_c99(y, x):
         assert math.copysign(1.0, got) == math.copysign(1.0, want)
 
 
+def test_exp_is_below_one_ulp():
+    xs = np.concatenate(
+        [
+            _RNG.uniform(-745.0, 709.7, 1500),  # the whole range, subnormal results too
+            _RNG.uniform(-2.0, 2.0, 1500),  # the reduction's branches (0.5 and 1.5 ln 2)
+            _RNG.normal(0.0, 1e-9, 100),  # below 2**-28: 1 + x
+            np.log(2.0) * np.arange(-20, 21) / 2.0,
+        ]
+    )
+    worst = max(_ulps(fm.exp(float(x)), mpmath.exp(mpmath.mpf(float(x)))) for x in xs)
+    assert worst < 1.0
+
+
+def test_exp_special_values():
+    assert fm.exp(0.0) == 1.0 and fm.exp(-0.0) == 1.0
+    assert fm.exp(math.inf) == math.inf and fm.exp(-math.inf) == 0.0
+    assert math.isnan(fm.exp(math.nan))
+    assert fm.exp(710.0) == math.inf and fm.exp(-746.0) == 0.0
+    assert 0.0 < fm.exp(-744.0) < 1e-320  # subnormal, not flushed
+    assert fm.exp(709.7) == pytest.approx(math.exp(709.7), rel=2e-16)
+
+
 def test_special_values_of_the_others():
     assert math.isnan(fm.sin(math.inf)) and math.isnan(fm.cos(-math.inf))
     assert math.isnan(fm.sin(math.nan)) and math.isnan(fm.cos(math.nan))
@@ -111,6 +133,7 @@ def test_ufuncs_give_the_scalar_functions_bits():
         (fm.np_arctan2, fm.atan2, (_Y, _X)),
         (fm.np_hypot, fm.hypot, (_X, _Y)),
         (fm.np_log, fm.log, (np.abs(_Y),)),
+        (fm.np_exp, fm.exp, (_Y,)),
         (fm.np_arcsin, fm.asin, (_Y / 100.0,)),
         (fm.np_arccos, fm.acos, (_X / 100.0,)),
     ]

@@ -26,16 +26,17 @@ on any IEEE 754 machine, whatever numpy, numba, glibc or the CPU choose.
 The algorithms are those of Sun's fdlibm (the freely distributable libm that Java's
 ``StrictMath`` specifies for exactly this purpose), written anew for numba: Cody--Waite
 argument reduction and minimax polynomials for ``sin`` / ``cos``, the
-table-and-polynomial ``atan``, the ``log`` of ``e_log.c``; their polynomial coefficients
-are fdlibm's (``Copyright (C) 1993 by Sun Microsystems, Inc. Permission to use, copy,
-modify, and distribute this software is freely granted, provided that this notice is
-preserved.``). No library on PyPI offers such functions callable from numba kernels: a
-correctly rounded libm (CRlibm's 2016 bindings) is neither maintained nor callable from
-compiled code.
+table-and-polynomial ``atan``, the ``log`` of ``e_log.c``, the ``exp`` of ``e_exp.c``;
+their polynomial coefficients are fdlibm's (``Copyright (C) 1993 by Sun Microsystems,
+Inc. Permission to use, copy, modify, and distribute this software is freely granted,
+provided that this notice is preserved.``). No library on PyPI offers such functions
+callable from numba kernels: a correctly rounded libm (CRlibm's 2016 bindings) is
+neither maintained nor callable from compiled code.
 
-Accuracy (tests/test_fpmath.py, against mpmath at 200 bits): ``sin``, ``cos`` and ``log``
-below 1 ulp, ``hypot`` and ``atan2`` below 2 ulp (measured: 0.70, 0.70, 0.69, 1.06 and
-1.18 ulp at most). ``sin`` and ``cos`` are defined for ``|x| <= 2**20 pi/2`` (about
+Accuracy (tests/test_fpmath.py, against mpmath at 200 bits): ``sin``, ``cos``, ``log``
+and ``exp`` below 1 ulp, ``hypot`` and ``atan2`` below 2 ulp (measured: 0.70, 0.70,
+0.69, 0.84, 1.06 and 1.18 ulp at most). ``sin`` and ``cos`` are defined for
+``|x| <= 2**20 pi/2`` (about
 1.6e6 rad) and return NaN beyond, where a Cody--Waite reduction runs out of exact bits
 of pi (a Payne--Hanek reduction would be needed; the simulator never goes there:
 headings are wrapped to [-pi, pi) and scenario angles are bounded).
@@ -43,10 +44,11 @@ headings are wrapped to [-pi, pi) and scenario angles are bounded).
 Two forms of each function:
 
 - scalar functions compiled with numba (``sin``, ``cos``, ``atan2``, ``hypot``, ``log``,
-  ``asin``, ``acos``), to call from other numba kernels;
+  ``exp``, ``asin``, ``acos``), to call from other numba kernels;
 - numpy ufuncs built from the same code (``np_sin``, ``np_cos``, ``np_arctan2``,
-  ``np_hypot``, ``np_log``, ``np_arcsin``, ``np_arccos``), which broadcast like numpy's,
-  for the numpy reference implementations and the baselines. Both give the same bits.
+  ``np_hypot``, ``np_log``, ``np_exp``, ``np_arcsin``, ``np_arccos``), which broadcast
+  like numpy's, for the numpy reference implementations and the baselines. Both give the
+  same bits.
 
 :func:`standard_normal` draws Gaussian variates from a ``numpy.random.Generator``'s
 uniform doubles (exact integer arithmetic) by the Box--Muller transform with these
@@ -68,12 +70,14 @@ __all__ = [
     "atan2",
     "box_muller",
     "cos",
+    "exp",
     "hypot",
     "log",
     "np_arccos",
     "np_arcsin",
     "np_arctan2",
     "np_cos",
+    "np_exp",
     "np_hypot",
     "np_log",
     "np_sin",
@@ -417,6 +421,54 @@ def log(x: float) -> float:  # pragma: no cover - compiled
     return k * _LN2_HI - ((hfsq - (s * (hfsq + r) + k * _LN2_LO)) - f)
 
 
+_EXP_MAX = 7.09782712893383973096e02  # above: overflow
+_EXP_MIN = -7.45133219101941108420e02  # below: underflow to 0
+_INVLN2 = 1.44269504088896338700e00
+_EP1 = 1.66666666666666019037e-01
+_EP2 = -2.77777777770155933842e-03
+_EP3 = 6.61375632143793436117e-05
+_EP4 = -1.65339022054652515390e-06
+_EP5 = 4.13813679705723846039e-08
+_TWOM1000 = 9.33263618503218878990e-302  # 2**-1000
+
+
+@njit(**_JIT)
+def exp(x: float) -> float:  # pragma: no cover - compiled
+    """``e**x`` (fdlibm's e_exp.c): below 1 ulp; inf above 709.78, 0 below -745.13."""
+    if x != x:
+        return x
+    if x > _EXP_MAX:
+        return math.inf
+    if x < _EXP_MIN:
+        return 0.0
+    ax = abs(x)
+    k = 0
+    hi = 0.0
+    lo = 0.0
+    if ax > 0.5 * _LN2_HI:  # reduce: x = k ln2 + r, |r| <= ln2 / 2
+        if ax < 1.5 * _LN2_HI:
+            if x > 0.0:
+                hi, lo, k = x - _LN2_HI, _LN2_LO, 1
+            else:
+                hi, lo, k = x + _LN2_HI, -_LN2_LO, -1
+        else:
+            k = int(_INVLN2 * x + (0.5 if x > 0.0 else -0.5))
+            t = float(k)
+            hi = x - t * _LN2_HI  # exact: t * _LN2_HI has 32 bits
+            lo = t * _LN2_LO
+        x = hi - lo
+    elif ax < 3.7252902984e-09:  # |x| < 2**-28: e**x = 1 + x to the last bit
+        return 1.0 + x
+    t = x * x
+    c = x - t * (_EP1 + t * (_EP2 + t * (_EP3 + t * (_EP4 + t * _EP5))))
+    if k == 0:
+        return 1.0 - ((x * c) / (c - 2.0) - x)
+    y = 1.0 - ((lo - (x * c) / (2.0 - c)) - hi)
+    if k >= -1021:
+        return math.ldexp(y, k)  # exact
+    return math.ldexp(y, k + 1000) * _TWOM1000  # a subnormal result: round once
+
+
 # -- numpy ufuncs of the same code ---------------------------------------------------------
 
 _UFUNC: dict[str, Any] = {"cache": True}
@@ -453,6 +505,12 @@ def _np_log(x):  # pragma: no cover - compiled
 
 
 @vectorize(["float64(float64)"], **_UFUNC)
+def _np_exp(x):  # pragma: no cover - compiled
+    """Ufunc of :func:`exp`."""
+    return exp(x)
+
+
+@vectorize(["float64(float64)"], **_UFUNC)
 def _np_arcsin(x):  # pragma: no cover - compiled
     """Ufunc of :func:`asin`."""
     return asin(x)
@@ -466,12 +524,15 @@ def _np_arccos(x):  # pragma: no cover - compiled
 
 #: The numba ufunc objects own the compiled loops; the names below are their plain numpy
 #: ufuncs, which skip numba's Python-level ``__call__`` (some 2 µs a call).
-_OWNERS = (_np_sin, _np_cos, _np_arctan2, _np_hypot, _np_log, _np_arcsin, _np_arccos)
+_OWNERS = (
+    _np_sin, _np_cos, _np_arctan2, _np_hypot, _np_log, _np_exp, _np_arcsin, _np_arccos
+)  # fmt: skip
 np_sin: np.ufunc = _np_sin.ufunc
 np_cos: np.ufunc = _np_cos.ufunc
 np_arctan2: np.ufunc = _np_arctan2.ufunc
 np_hypot: np.ufunc = _np_hypot.ufunc
 np_log: np.ufunc = _np_log.ufunc
+np_exp: np.ufunc = _np_exp.ufunc
 np_arcsin: np.ufunc = _np_arcsin.ufunc
 np_arccos: np.ufunc = _np_arccos.ufunc
 

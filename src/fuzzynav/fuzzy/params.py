@@ -4,7 +4,8 @@
 same validity :class:`~fuzzynav.fuzzy.system.FuzzySystem` and the YAML loader enforce),
 so that an unconstrained optimiser such as CMA-ES can search the membership functions
 of a navigator's controllers (issue 12, ``fuzzynav tune``). Pure computation: numpy
-only, no file I/O.
+only, no file I/O; ``exp`` and ``log`` are :mod:`fuzzynav.fpmath`'s, so a vector decodes
+to the same bits on every machine.
 
 The parameterisation
 --------------------
@@ -82,6 +83,7 @@ from dataclasses import dataclass, replace
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
+from fuzzynav import fpmath as fm
 from fuzzynav.fuzzy.system import FuzzySystem, Term, Variable
 
 __all__ = ["MembershipSpace"]
@@ -244,7 +246,7 @@ class MembershipSpace:
         for m in self._maps:
             g = np.array(m.gaps0)
             s = (g - m.delta) / (1.0 - m.n_gaps * m.delta)  # the softmax weights
-            y = np.log(s)
+            y = fm.np_log(s)
             parts.append(y[:-1] - y[-1])
         return np.concatenate(parts) if parts else np.zeros(0)
 
@@ -297,7 +299,7 @@ def _decode_variable(m: _VarMap, y: FloatArray) -> Variable:
     var = m.variable
     lo, hi = var.universe
     width = hi - lo
-    e = np.exp(y - y.max())
+    e = fm.np_exp(y - y.max())
     weights = e / e.sum()
     frac = m.delta + (1.0 - m.n_gaps * m.delta) * weights
     cum = np.cumsum(frac)
