@@ -29,21 +29,24 @@ crosses the seam still does. The seam point ``lo`` (= ``hi``) is fixed: there is
 rotation, because a rotation could carry a trapezoid's core across the seam, which the
 representation does not allow (the core must lie inside ``[lo, hi]``).
 
-*Coordinates.* Gap ``i`` of ``K`` is
+*Coordinates.* With the gaps numbered ``0 .. K-1`` and the variable's coordinates
+``x_0 .. x_{K-2}`` (in :attr:`MembershipSpace.names` order, ``"role.VAR.gapI"``),
 
-    ``g_i = W * (delta + (1 - K delta) * softmax(y)_i)``,  ``y = (x_1, ..., x_{K-1}, 0)``
+    ``g_i = W * (delta + (1 - K delta) * softmax(y)_i)``,  ``y = (x_0, ..., x_{K-2}, 0)``
 
 so a variable with ``K`` gaps has ``K - 1`` coordinates (its last gap is the reference,
-with logit 0). ``delta`` is the floor of a gap as a fraction of ``W``:
-``delta = min(1e-3, m / 2) / K`` where ``m`` is the smallest gap of the given system as
-a fraction of ``W``, so every gap stays at least ``delta W`` whatever ``x`` is (even
-``1e6``), and no two points ever meet.
+with logit 0; a variable with one gap has none). ``delta`` is the floor of a gap as a
+fraction of ``W``: ``delta = min(1e-3, m / 2) / K`` where ``m`` is the smallest gap of
+the given system as a fraction of ``W``, so every gap stays at least ``delta W`` whatever
+``x`` is (even ``1e6``), and no two points ever meet. Inner points are
+``lo + W * cumsum(g / W)`` (normalised to end exactly at ``W``).
 
-*Scale.* Coordinate ``i`` is, up to the small floor, ``ln(g_i / g_K)``: the log of the
-ratio of gap ``i`` to the variable's last gap. A step of 1 multiplies that ratio by
-``e``; a step of 0.3 (:attr:`MembershipSpace.sigma0`, CMA-ES's initial step) changes a
-gap by about 35 % relative to the others. The scale is the same for every coordinate of
-every variable, whatever its unit.
+*Scale.* Coordinate ``x_i`` is, up to the small floor, ``ln(g_i / g_{K-1})``: the log of
+the ratio of gap ``i`` to the variable's last gap. A step of 1 multiplies that ratio by
+``e``; a step of 0.3 (:attr:`MembershipSpace.sigma0`, CMA-ES's initial step) changes it
+by about 35 % (e.g. ``x_0 + 0.3`` moves R's first point from 1 to 1.275 s). The scale is
+the same for every coordinate of every variable, whatever its unit. Variables with
+many gaps move more in total per step (each gap moves).
 
 Invariants (what every decoded system keeps)
 --------------------------------------------
