@@ -20,7 +20,7 @@ This module is at the I/O edge (it writes files); it is above :mod:`fuzzynav.io`
 from __future__ import annotations
 
 import os
-from collections.abc import Mapping
+from collections.abc import Callable, Mapping
 from pathlib import Path
 
 from fuzzynav.atomic import atomic_write
@@ -108,9 +108,16 @@ def write_controller(
     navigator = base.navigator.model_copy(update={role: f"{role}.yaml" for role in systems})
     written = base.model_copy(update={"name": name, "navigator": navigator})
     for role, system in systems.items():
-        text = dump_system(system)
-        atomic_write(folder / f"{role}.yaml", lambda p, text=text: p.write_text(text, "utf-8"))
+        atomic_write(folder / f"{role}.yaml", _text_writer(dump_system(system)))
     path = folder / f"{name}.yaml"
-    config_text = dump_config(written)
-    atomic_write(path, lambda p: p.write_text(config_text, encoding="utf-8"))
+    atomic_write(path, _text_writer(dump_config(written)))
     return path
+
+
+def _text_writer(text: str) -> Callable[[Path], object]:
+    """A writer for :func:`fuzzynav.atomic.atomic_write` of ``text`` (UTF-8)."""
+
+    def write(path: Path) -> object:
+        return path.write_text(text, encoding="utf-8")
+
+    return write

@@ -30,7 +30,7 @@ rotation, because a rotation could carry a trapezoid's core across the seam, whi
 representation does not allow (the core must lie inside ``[lo, hi]``).
 
 *Coordinates.* With the gaps numbered ``0 .. K-1`` and the variable's coordinates
-``x_0 .. x_{K-2}`` (in :attr:`MembershipSpace.names` order, ``"role.VAR.gapI"``),
+``x_0 .. x_{K-2}`` (in ``MembershipSpace.names`` order, ``"role.VAR.gapI"``),
 
     ``g_i = W * (delta + (1 - K delta) * softmax(y)_i)``,  ``y = (x_0, ..., x_{K-2}, 0)``
 
