@@ -289,3 +289,19 @@ def test_write_controller_replaces_files_and_the_folder_can_move(tmp_path, monke
     for role in PLUS:
         assert _bits(load_system(getattr(config.navigator, role))) == _bits(second[role])
     assert not path.exists()  # it moved with its folder
+
+
+def test_config_hash_follows_the_files_contents_not_their_place(tmp_path):
+    first = _candidate(PAPER, seed=5)
+    write_controller(tmp_path / "a", first, name="c")
+    h_a = config_hash(load_config(tmp_path / "a" / "c.yaml"))
+    shutil.copytree(tmp_path / "a", tmp_path / "b")
+    h_b = config_hash(load_config(tmp_path / "b" / "c.yaml"))
+    assert h_b == h_a  # the same files elsewhere: the same hash
+    # a changed file at the same path: another hash (a database must not resume over it)
+    write_controller(tmp_path / "b", _candidate(PAPER, seed=6), name="c")
+    assert config_hash(load_config(tmp_path / "b" / "c.yaml")) != h_a
+    # the built-in names hash as names: the default config's hash is unchanged by this
+    assert config_hash(Config()) == config_hash(
+        Config(navigator=NavigatorParams(oa_flc="oa_flc", to_flc="to_flc"))
+    )

@@ -102,13 +102,32 @@ def config_hash(config: Config) -> str:
     ``sensors.position_fix`` is left out while it is at its defaults (off), so that a
     configuration hashes as it did before the position fix existed and databases made
     then still resume.
+
+    A navigator field that names a controller file (``navigator.oa_flc: tuned/oa.yaml``,
+    :data:`fuzzynav.config.SYSTEM_FIELDS`) is hashed by the file's contents, not by its
+    path: a database does not resume over a file that changed since, and a folder of
+    controller files that moves keeps its hash. A file that cannot be read is hashed by
+    its path (the run then fails with the loader's own error). Built-in names are hashed
+    as names.
     """
-    from fuzzynav.config import PositionFixParams
+    from fuzzynav.config import SYSTEM_FIELDS, PositionFixParams, names_a_file
     from fuzzynav.io import dump_config
 
     exclude = None
     if config.sensors.position_fix == PositionFixParams():
         exclude = {"sensors": {"position_fix"}}
+    files = {}
+    for field in SYSTEM_FIELDS:
+        value = getattr(config.navigator, field)
+        if names_a_file(value):
+            try:
+                digest = hashlib.sha256(Path(value).read_bytes()).hexdigest()
+            except OSError:
+                continue
+            files[field] = f"sha256:{digest}"
+    if files:
+        nav = config.navigator.model_copy(update=files)
+        config = config.model_copy(update={"navigator": nav})
     return hashlib.sha256(dump_config(config, exclude).encode("utf-8")).hexdigest()
 
 
