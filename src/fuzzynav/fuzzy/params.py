@@ -4,7 +4,8 @@
 same validity :class:`~fuzzynav.fuzzy.system.FuzzySystem` and the YAML loader enforce),
 so that an unconstrained optimiser such as CMA-ES can search the membership functions
 of a navigator's controllers (issue 12, ``fuzzynav tune``). Pure computation: numpy
-only, no file I/O.
+only, no file I/O; ``exp`` and ``log`` are :mod:`fuzzynav.fpmath`'s, so a vector decodes
+to the same bits on every machine.
 
 The parameterisation
 --------------------
@@ -28,21 +29,24 @@ crosses the seam still does. The seam point ``lo`` (= ``hi``) is fixed: there is
 rotation, because a rotation could carry a trapezoid's core across the seam, which the
 representation does not allow (the core must lie inside ``[lo, hi]``).
 
-*Coordinates.* Gap ``i`` of ``K`` is
+*Coordinates.* With the gaps numbered ``0 .. K-1`` and the variable's coordinates
+``x_0 .. x_{K-2}`` (in ``MembershipSpace.names`` order, ``"role.VAR.gapI"``),
 
-    ``g_i = W * (delta + (1 - K delta) * softmax(y)_i)``,  ``y = (x_1, ..., x_{K-1}, 0)``
+    ``g_i = W * (delta + (1 - K delta) * softmax(y)_i)``,  ``y = (x_0, ..., x_{K-2}, 0)``
 
 so a variable with ``K`` gaps has ``K - 1`` coordinates (its last gap is the reference,
-with logit 0). ``delta`` is the floor of a gap as a fraction of ``W``:
-``delta = min(1e-3, m / 2) / K`` where ``m`` is the smallest gap of the given system as
-a fraction of ``W``, so every gap stays at least ``delta W`` whatever ``x`` is (even
-``1e6``), and no two points ever meet.
+with logit 0; a variable with one gap has none). ``delta`` is the floor of a gap as a
+fraction of ``W``: ``delta = min(1e-3, m / 2) / K`` where ``m`` is the smallest gap of
+the given system as a fraction of ``W``, so every gap stays at least ``delta W`` whatever
+``x`` is (even ``1e6``), and no two points ever meet. Inner points are
+``lo + W * cumsum(g / W)`` (normalised to end exactly at ``W``).
 
-*Scale.* Coordinate ``i`` is, up to the small floor, ``ln(g_i / g_K)``: the log of the
-ratio of gap ``i`` to the variable's last gap. A step of 1 multiplies that ratio by
-``e``; a step of 0.3 (:attr:`MembershipSpace.sigma0`, CMA-ES's initial step) changes a
-gap by about 35 % relative to the others. The scale is the same for every coordinate of
-every variable, whatever its unit.
+*Scale.* Coordinate ``x_i`` is, up to the small floor, ``ln(g_i / g_{K-1})``: the log of
+the ratio of gap ``i`` to the variable's last gap. A step of 1 multiplies that ratio by
+``e``; a step of 0.3 (:attr:`MembershipSpace.sigma0`, CMA-ES's initial step) changes it
+by about 35 % (e.g. ``x_0 + 0.3`` moves R's first point from 1 to 1.275 s). The scale is
+the same for every coordinate of every variable, whatever its unit. Variables with
+many gaps move more in total per step (each gap moves).
 
 Invariants (what every decoded system keeps)
 --------------------------------------------
@@ -82,6 +86,7 @@ from dataclasses import dataclass, replace
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
+from fuzzynav import fpmath as fm
 from fuzzynav.fuzzy.system import FuzzySystem, Term, Variable
 
 __all__ = ["MembershipSpace"]
@@ -244,7 +249,7 @@ class MembershipSpace:
         for m in self._maps:
             g = np.array(m.gaps0)
             s = (g - m.delta) / (1.0 - m.n_gaps * m.delta)  # the softmax weights
-            y = np.log(s)
+            y = fm.np_log(s)
             parts.append(y[:-1] - y[-1])
         return np.concatenate(parts) if parts else np.zeros(0)
 
@@ -297,7 +302,7 @@ def _decode_variable(m: _VarMap, y: FloatArray) -> Variable:
     var = m.variable
     lo, hi = var.universe
     width = hi - lo
-    e = np.exp(y - y.max())
+    e = fm.np_exp(y - y.max())
     weights = e / e.sum()
     frac = m.delta + (1.0 - m.n_gaps * m.delta) * weights
     cum = np.cumsum(frac)
