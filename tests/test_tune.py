@@ -210,7 +210,9 @@ def test_evaluate_batched_equals_each_world_run_alone(tmp_path):
     assert ev.objective == sum(o.score for o in alone) / len(alone)
     assert math.isclose(ev.success_rate + ev.collision_rate + ev.timeout_rate, 1.0)
     plus = Candidate("fuzzy-plus", Config(), untuned("fuzzy-plus"))  # one run per world
-    w = worlds[0]
+    from fuzzynav.families import generate
+
+    w = World("circle", '{"n":2}', 1000, generate("circle", 1000, n=2))
     assert evaluate(plus, [w]) == [
         world_outcome(run(w.scenario, Config(), seed=w.seed, controller="fuzzy-plus"))
     ]
