@@ -349,14 +349,21 @@ def test_held_out_comparison_is_stored_and_printed(slow, reference):
     assert table[-1]["worlds"] == 4
 
 
-def test_a_rerun_replays_and_runs_nothing(slow, reference):
+def _main(capsys: pytest.CaptureFixture[str], argv: list[str]) -> tuple[int, str]:
+    """The command in this process (no start-up cost); its exit status and stdout."""
+    capsys.readouterr()
+    code = main(argv)
+    return code, capsys.readouterr().out
+
+
+def test_a_rerun_replays_and_runs_nothing(slow, reference, capsys):
     d, suite, _ = slow
     db, _ = reference
     before = rows(db)
-    res = fuzzynav(*_args(suite, db, "--workers", "2", "--out", str(d / "best")))
-    assert res.returncode == 0, res.stderr
-    assert f"0 evaluations run now, {BUDGET} were stored" in res.stdout
-    assert "local workers" not in res.stdout  # no pool was started
+    code, out = _main(capsys, _args(suite, db, "--workers", "2", "--out", str(d / "best")))
+    assert code == 0
+    assert f"0 evaluations run now, {BUDGET} were stored" in out
+    assert "local workers" not in out  # no pool was started
     assert rows(db) == before
 
 
@@ -382,7 +389,7 @@ def _wait_for(proc: subprocess.Popen[str], db: Path, n: int) -> None:
         time.sleep(0.02)
 
 
-def test_sigkill_then_rerun_equals_the_uninterrupted_run(slow, reference):
+def test_sigkill_then_rerun_equals_the_uninterrupted_run(slow, reference, capsys):
     d, suite, _ = slow
     db = d / "killed.sqlite"
     proc = _start(suite, db, d / "best-k")
@@ -393,9 +400,9 @@ def test_sigkill_then_rerun_equals_the_uninterrupted_run(slow, reference):
     kept = rows(db)
     searched = len([k for k in kept if k[0] >= 0])
     assert 3 <= len(kept) and searched < BUDGET
-    res = fuzzynav(*_args(suite, db, "--workers", "2", "--out", str(d / "best-k")))
-    assert res.returncode == 0, res.stderr
-    assert f"{BUDGET - searched} evaluations run now, {searched} were stored" in res.stdout
+    code, out = _main(capsys, _args(suite, db, "--workers", "2", "--out", str(d / "best-k")))
+    assert code == 0
+    assert f"{BUDGET - searched} evaluations run now, {searched} were stored" in out
     final = rows(db)
     assert all(final[k] == v for k, v in kept.items())
     assert final == rows(reference[0])  # same rows, none missing or repeated
@@ -419,7 +426,7 @@ def test_ctrl_c_keeps_what_finished_and_exits_130(slow, reference):
     assert all(ref[k] == v for k, v in kept.items())  # what finished is whole and right
 
 
-def test_dask_cluster_gives_the_rows_of_the_process_pool(slow, reference):
+def test_dask_cluster_gives_the_rows_of_the_process_pool(slow, reference, capsys):
     distributed = pytest.importorskip("distributed")
     d, suite, _ = slow
     db = d / "dask.sqlite"
@@ -427,10 +434,10 @@ def test_dask_cluster_gives_the_rows_of_the_process_pool(slow, reference):
         n_workers=2, threads_per_worker=1, processes=True, host="127.0.0.1",
         dashboard_address=None,
     ) as cluster:  # fmt: skip
-        res = fuzzynav(*_args(suite, db, "--scheduler", cluster.scheduler_address,
-                              "--out", str(d / "best-d")))  # fmt: skip
-    assert res.returncode == 0, res.stderr
-    assert "on Dask scheduler tcp://127.0.0.1:" in res.stdout
+        code, out = _main(capsys, _args(suite, db, "--scheduler", cluster.scheduler_address,
+                                         "--out", str(d / "best-d")))  # fmt: skip
+    assert code == 0
+    assert "on Dask scheduler tcp://127.0.0.1:" in out
     assert rows(db) == rows(reference[0])
 
 
