@@ -128,6 +128,13 @@ def test_bench_on_a_cluster_without_dask_names_the_extra(tmp_path):
     _one_line_naming(res, "dask")
 
 
+def test_tune_without_cma_names_the_extra(tmp_path):
+    res = _cli("tune", "--suite", "smoke", "--budget", "1", "--db", str(tmp_path / "t.sqlite"),
+               cwd=tmp_path)  # fmt: skip
+    assert "fuzzynav tune: needs cma" in _one_line_naming(res, "tune")
+    assert not (tmp_path / "t.sqlite").exists()
+
+
 def test_the_envs_without_gymnasium_name_the_rl_extra():
     code = BLOCKER + (
         "import fuzzynav, fuzzynav.simulate\n"

@@ -376,6 +376,8 @@ def tune(args: argparse.Namespace) -> int:
     trained = {w.family for w in worlds}
     for path in _write_holdout(rows, (best.generation, best.idx), trained, out):
         print(f"wrote {path}")
+    if {w.family for w in holdout} <= trained:
+        print("note: every held-out family was trained on; add one that was not")
     return 0
 
 

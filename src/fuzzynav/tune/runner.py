@@ -158,6 +158,7 @@ class Workers:
                 address, "--scheduler", f"cannot connect to the Dask scheduler: {exc}"
             ) from None
         threads = sum(client.nthreads().values())
+        self.n = max(1, threads)  # the window of submitted evaluations follows the cluster
         self.name = f"Dask scheduler {address} ({threads} threads)"
         self._close = client.close
         return client.get_executor(pure=False)
