@@ -4,7 +4,8 @@ The held-out worlds are a suite's (``--holdout-suite``, default ``standard``) fa
 grids x seeds (``--holdout-seeds``, default the suite's), with no seed that training
 used (:func:`check_no_overlap`), so every family -- including those the training suite
 does not have (``crossing`` for the packaged ``tune`` suite) -- is seen on new worlds.
-Both controllers run every world with the same configuration and seed: the untuned one
+Both controllers run every world with the training configuration (not the held-out
+suite's) and the world's seed: the untuned one
 with the systems of the original files (not ``decode(x0)``), the tuned one with the
 best stored candidate's.
 
