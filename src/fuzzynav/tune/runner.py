@@ -15,7 +15,9 @@ and the database ends as an uninterrupted run's (but for ``seconds`` and
 Budget: the number of candidate evaluations. ``budget // popsize`` whole generations;
 a remainder is the first candidates of one more generation, evaluated and stored but
 not told (a later run with a larger budget evaluates the rest of that generation and
-goes on). The same seed, popsize, space and training worlds give the same candidates
+goes on). The untuned controller is evaluated once too, beside generation 0, outside
+the budget (``baseline``). The same seed, popsize, space and training worlds give the
+same candidates
 and values whatever the workers: a local pool of "spawn" processes (:class:`Workers`,
 started once per command and warmed up) or a Dask cluster (``--scheduler``).
 

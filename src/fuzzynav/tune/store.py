@@ -10,7 +10,8 @@ Tables
     raise it (the search goes on where it stopped).
 ``evaluations``
     ``generation, idx`` (PRIMARY KEY: candidate ``idx`` of CMA-ES generation
-    ``generation``, both from 0), ``x BLOB`` (the candidate's coordinates, float64
+    ``generation``, both from 0; generation -1, idx 0 is the untuned controller, with
+    ``x`` the search's starting point), ``x BLOB`` (the candidate's coordinates, float64
     little-endian: exact), ``objective``, ``success_rate``, ``collision_rate``,
     ``timeout_rate``, ``mean_time`` [s] (NULL when no robot arrived), ``n_worlds``,
     ``n_robots``, ``seconds`` (wall time of the evaluation [s]) and ``finished_at``
