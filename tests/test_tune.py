@@ -553,3 +553,27 @@ def test_holdout_table_pairs_worlds_and_gives_the_paired_differences():
     assert math.isclose(a["diff_mean_time"], 2.0) and math.isclose(b["diff_mean_time"], -5.0)
     text = format_table(table)
     assert "| b (not trained on) | 1 |" in text and text.count("\n") == 4
+
+
+def test_convergence_plot_draws_the_best_so_far_and_each_generations_best():
+    from fuzzynav.plot.tune import plot_convergence
+
+    f = [2.0, 1.5, 1.8, 1.7, 1.2, 1.9, 1.4]
+    gen = [0, 0, 0, 1, 1, 1, 2]
+    dots, line, cross, base = plot_convergence(f, gen, untuned=1.6)
+    assert list(dots.get_ydata()) == f and list(dots.get_xdata()) == [1, 2, 3, 4, 5, 6, 7]
+    assert list(line.get_ydata()) == [2.0, 1.5, 1.5, 1.5, 1.2, 1.2, 1.2]
+    assert list(cross.get_xdata()) == [3, 6, 7] and list(cross.get_ydata()) == [1.5, 1.2, 1.4]
+    assert list(base.get_ydata()) == [1.6, 1.6]
+    with pytest.raises(AttributeError):
+        plot_convergence(f, gen, nosuchproperty=1)
+
+
+def test_a_bench_database_is_not_a_tune_database(tmp_path, capsys):
+    from fuzzynav.bench.store import open_store
+
+    db = tmp_path / "bench.sqlite"
+    open_store(db).close()
+    suite = write_suite(tmp_path / "s.yaml")
+    err = _one_line(capsys, ["tune", "--suite", str(suite), "--db", str(db), "--budget", "1"])
+    assert f"{db}: --db: cannot use it as a tune database" in err
