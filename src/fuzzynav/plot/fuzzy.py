@@ -266,9 +266,9 @@ def comparison_figure(
     if len(tuned) != len(original):
         raise ValueError(f"{len(tuned)} tuned systems against {len(original)} originals")
     for t_sys, o_sys in zip(tuned, original, strict=True):
-        t_vars = [(v.name, v.term_names) for v in (*t_sys.inputs, *t_sys.outputs)]
-        o_vars = [(v.name, v.term_names) for v in (*o_sys.inputs, *o_sys.outputs)]
-        if t_vars != o_vars:
+        t_shape = [(v.name, v.term_names) for v in (*t_sys.inputs, *t_sys.outputs)]
+        o_shape = [(v.name, v.term_names) for v in (*o_sys.inputs, *o_sys.outputs)]
+        if t_shape != o_shape:
             raise ValueError(
                 f"{t_sys.name!r} and {o_sys.name!r} differ in their variables or terms"
             )
