@@ -157,6 +157,7 @@ _SIM_PATH = [
     "sensors.py",
     "kinematics.py",
     "motion.py",
+    "polygon_motion.py",
     "world.py",
     "simulate.py",
     "sim",

@@ -244,6 +244,17 @@ class NavigatorParams(_Frozen):
     remedies: Remedies = Remedies()
 
 
+class CollisionParams(_Frozen):
+    """How collisions are detected (docs/scenarios.md, "Collisions")."""
+
+    continuous: bool = Field(
+        False,
+        description="true: also check every robot over the tick's swept motion "
+        "(fuzzynav.sim.sweep), so that a body crossing a robot between two ticks collides; "
+        "false: only at the ticks",
+    )
+
+
 class Config(_Frozen):
     """Everything a run needs besides the scenario.
 
@@ -260,3 +271,4 @@ class Config(_Frozen):
     robot: RobotParams = RobotParams()
     sensors: SensorParams = SensorParams()
     navigator: NavigatorParams = NavigatorParams()
+    collisions: CollisionParams = CollisionParams()

@@ -15,7 +15,7 @@ from __future__ import annotations
 
 import math
 from collections.abc import Iterator
-from typing import Annotated, Any
+from typing import Annotated, Any, Literal
 
 from pydantic import (
     AfterValidator,
@@ -23,6 +23,7 @@ from pydantic import (
     BeforeValidator,
     ConfigDict,
     Field,
+    PlainValidator,
     model_validator,
 )
 from pydantic_core import PydanticCustomError
@@ -37,6 +38,7 @@ __all__ = [
     "ArenaSpec",
     "Count",
     "MovingObstacleSpec",
+    "MovingPolygonSpec",
     "Number",
     "Point",
     "PolygonObstacleSpec",
@@ -97,6 +99,21 @@ Radius = Annotated[Number, Field(ge=RADIUS_MIN)]
 Point = tuple[Number, Number]
 """A point ``(x, y)`` [units, world frame]; YAML writes it as ``[x, y]``."""
 
+
+def _heading_value(value: Any) -> float | str:
+    if value == "path":
+        return "path"
+    if isinstance(value, bool) or not isinstance(value, int | float):
+        raise PydanticCustomError(
+            "heading", "expected a number [deg] or 'path', got {value}", {"value": repr(value)}
+        )
+    if not math.isfinite(value):
+        raise PydanticCustomError("finite_number", "Input should be a finite number")
+    return _within_range(float(value))
+
+
+Heading = Annotated[float | Literal["path"], PlainValidator(_heading_value)]
+"""A heading [deg, CCW from +x] within ``±MAGNITUDE_MAX``, or ``"path"``."""
 
 Count = Annotated[int, BeforeValidator(_not_bool_int)]
 """A whole number (``true``/``false`` are refused)."""
@@ -250,6 +267,129 @@ class PolygonObstacleSpec(_Frozen):
         return [WallSpec(name=self.name, a=v[k], b=v[(k + 1) % len(v)]) for k in range(len(v))]
 
 
+class MovingPolygonSpec(_Frozen):
+    """A rigid polygon obstacle that travels a closed polyline and rotates.
+
+    ``vertices`` are the polygon's corners in its **body frame** [units]: a simple polygon
+    (checked as :class:`PolygonObstacleSpec` checks its vertices). The body frame's origin
+    travels ``path`` exactly as a moving obstacle's centre travels its ``vertices``
+    (:class:`MovingObstacleSpec`: two waypoints back and forth, three or more around the
+    loop; ``speeds`` per segment in multiples of ``v_max``; at ``path[0]`` at t = 0). The
+    body frame is turned by the heading theta(t) [deg, CCW from +x]:
+
+    - ``heading: <number>`` (default 0) and ``angular_speed: <number>`` [deg/s, CCW
+      positive; default 0]: theta(t) = heading + angular_speed * t;
+    - ``heading: path``: theta(t) is the direction of the segment being travelled (body
+      +x forward). At a waypoint, the end of a back-and-forth path included, the heading
+      jumps to the next segment's direction (for a two-waypoint path: a half turn at each
+      end). ``angular_speed`` must then be left out.
+
+    A world vertex at time t is ``origin(t) + R(theta(t)) vertices[k]``.
+
+    Examples
+    --------
+    >>> p = MovingPolygonSpec(name="cart", vertices=[(-2, -1), (2, -1), (2, 1), (-2, 1)],
+    ...                       path=[(10, 10), (30, 10)], speeds=[0.5], angular_speed=90)
+    >>> p.follows_path, p.heading
+    (False, 0.0)
+    """
+
+    name: Name
+    vertices: list[Point] = Field(
+        description="corners in order, the last joined to the first [units, body frame]"
+    )
+    path: list[Point] = Field(
+        min_length=2, description="waypoints of the body origin [units, world frame]"
+    )
+    speeds: list[Annotated[Number, Field(gt=0)]] = Field(
+        min_length=1, description="speed per path segment [multiples of v_max]"
+    )
+    heading: Heading = Field(
+        0.0, description="heading at t = 0 [deg, CCW from +x], or 'path': along the travel"
+    )
+    angular_speed: Number | None = Field(
+        None, description="rotation rate [deg/s, CCW positive]; default 0"
+    )
+
+    @property
+    def follows_path(self) -> bool:
+        """True when the heading follows the direction of travel (``heading: path``)."""
+        return self.heading == "path"
+
+    @property
+    def n_segments(self) -> int:
+        """Segments of the closed path (2 for two waypoints, else one per waypoint)."""
+        return 2 if len(self.path) == 2 else len(self.path)
+
+    def segment_speeds(self) -> list[float]:
+        """Speed of every path segment [multiples of v_max]."""
+        if len(self.speeds) == 1:
+            return self.speeds * self.n_segments
+        return list(self.speeds)
+
+    def as_moving_obstacle(self) -> MovingObstacleSpec:
+        """The body origin's motion as a :class:`MovingObstacleSpec` (radius ``RADIUS_MIN``):
+        :class:`fuzzynav.motion.PolylineMotion` moves it."""
+        return MovingObstacleSpec(
+            name=self.name, radius=RADIUS_MIN, vertices=self.path, speeds=self.speeds
+        )
+
+    def world_vertices(self, origin: tuple[float, float], theta: float) -> list[Point]:
+        """The corners placed at ``origin`` [units, world frame] turned by ``theta`` [rad]
+        (portable sine and cosine, :mod:`fuzzynav.fpmath`)."""
+        from fuzzynav.fpmath import sincos
+
+        s, c = sincos(theta)
+        return [(origin[0] + c * x - s * y, origin[1] + s * x + c * y) for x, y in self.vertices]
+
+    def initial_heading_rad(self) -> float:
+        """theta(0) [rad, world frame]."""
+        if self.follows_path:
+            from fuzzynav.fpmath import atan2
+
+            (x0, y0), (x1, y1) = self.path[0], self.path[1]
+            return atan2(y1 - y0, x1 - x0)
+        return math.radians(float(self.heading))  # type: ignore[arg-type]
+
+    @model_validator(mode="after")
+    def _check(self) -> MovingPolygonSpec:
+        v = self.vertices
+        n = len(v)
+        if n < 3:
+            raise FieldError("vertices", f"a polygon needs at least 3 vertices, got {n}")
+        for i in range(n):
+            j = (i + 1) % n
+            if v[i] == v[j]:
+                raise FieldError(
+                    f"vertices[{j}]",
+                    f"equals vertices[{i}] {list(v[i])}: an edge of zero length"
+                    + (" (do not repeat the first vertex at the end)" if j == 0 else ""),
+                )
+        problem = _simplicity_problem(v)
+        if problem is not None:
+            raise FieldError("vertices", problem)
+        if len(self.speeds) not in (1, self.n_segments):
+            raise FieldError(
+                "speeds",
+                f"needs 1 value or one per path segment ({self.n_segments} for "
+                f"{len(self.path)} waypoints), got {len(self.speeds)}",
+            )
+        m = len(self.path)
+        closing = [(m - 1, 0)] if m > 2 else []
+        for i, j in [(k, k + 1) for k in range(m - 1)] + closing:
+            if self.path[i] == self.path[j]:
+                raise FieldError(
+                    f"path[{j}]",
+                    f"equals path[{i}] {list(self.path[i])}: a segment of zero length",
+                )
+        if self.follows_path and self.angular_speed is not None:
+            raise FieldError(
+                "angular_speed",
+                "must be left out with 'heading: path' (the heading follows the path)",
+            )
+        return self
+
+
 def _simplicity_problem(vertices: list[Point]) -> str | None:
     """Why the closed ring ``vertices`` is not a simple polygon of non-zero area, or None.
 
@@ -326,6 +466,7 @@ class Scenario(_Frozen):
     moving_obstacles: list[MovingObstacleSpec] = []
     walls: list[WallSpec] = []
     polygon_obstacles: list[PolygonObstacleSpec] = []
+    moving_polygons: list[MovingPolygonSpec] = []
 
     def all_walls(self) -> list[WallSpec]:
         """Every segment the simulator senses and collides with, in this order: the
@@ -362,7 +503,14 @@ class Scenario(_Frozen):
 
     def _named_bodies(self) -> Iterator[tuple[str, str]]:
         """``(field path, name)`` of every named body, in document order."""
-        groups = ("robots", "static_obstacles", "moving_obstacles", "walls", "polygon_obstacles")
+        groups = (
+            "robots",
+            "static_obstacles",
+            "moving_obstacles",
+            "walls",
+            "polygon_obstacles",
+            "moving_polygons",
+        )
         for group in groups:
             for i, body in enumerate(getattr(self, group)):
                 if body.name:
@@ -384,6 +532,13 @@ class Scenario(_Frozen):
         walls = self._wall_paths()
         polys = self.polygon_obstacles
         starts = [_polygon_gaps([r.start for r in self.robots], p) for p in polys]
+        movers = [
+            _ring_gaps(
+                [r.start for r in self.robots],
+                mp.world_vertices(mp.path[0], mp.initial_heading_rad()),
+            )
+            for mp in self.moving_polygons
+        ]
         targets = [_polygon_gaps([r.target for r in self.robots], p) for p in polys]
         for i, robot in enumerate(self.robots):
             r = robot.radius
@@ -426,6 +581,20 @@ class Scenario(_Frozen):
                         where,
                         f"robot '{robot.name}' starts overlapping polygon obstacle "
                         f"'{poly.name}' (distance {_num(d)} to its boundary < radius {_num(r)})",
+                    )
+            for mp, gaps in zip(self.moving_polygons, movers, strict=True):
+                inside, d = gaps[i]
+                if inside or d < r:
+                    raise FieldError(
+                        where,
+                        f"robot '{robot.name}' starts overlapping moving polygon '{mp.name}' "
+                        "at t = 0 ("
+                        + (
+                            "its centre is inside the polygon"
+                            if inside
+                            else f"distance {_num(d)} to its boundary < radius {_num(r)}"
+                        )
+                        + ")",
                     )
             for j, other in enumerate(self.robots[:i]):
                 d = math.dist(robot.start, other.start)
@@ -499,9 +668,13 @@ def _polygon_gaps(
     """``(inside, distance)`` for every point: whether it is strictly inside ``poly``, and
     its distance to the polygon's boundary [units] (the same point-segment distance the
     simulator's collision check uses on the edges)."""
+    return _ring_gaps(points, poly.vertices)
+
+
+def _ring_gaps(points: list[tuple[float, float]], v: list[Point]) -> list[tuple[bool, float]]:
+    """:func:`_polygon_gaps` for the simple polygon of corners ``v`` [units, world frame]."""
     import shapely
 
-    v = poly.vertices
     b = [v[(k + 1) % len(v)] for k in range(len(v))]
     d = _segment_distances(points, v, b).min(axis=1)
     xy = list(zip(*points, strict=True))

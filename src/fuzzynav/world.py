@@ -6,13 +6,14 @@ every body array the order is: robots, static obstacles, moving obstacles.
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 import numpy as np
 from numpy.typing import NDArray
 
 from fuzzynav.geometry import point_segment_distance
 from fuzzynav.motion import PolylineMotion
+from fuzzynav.polygon_motion import PolygonMotion
 from fuzzynav.scenario import Scenario
 from fuzzynav.spatial import nearest_surfaces
 
@@ -35,6 +36,8 @@ class Layout:
     wall_names, wall_kinds : (W,) name and kind of every wall segment, in the order
         of ``Scenario.all_walls()``: kind "wall" for walls and arena sides, "polygon"
         for the edges of polygon obstacles (named after their polygon)
+    polygons : the moving polygons' motion (none: ``None``); their edges are not in
+        ``walls_a``/``walls_b`` but added tick by tick (:meth:`at`)
     """
 
     robot_radius: FloatArray
@@ -49,6 +52,7 @@ class Layout:
     wall_names: tuple[str, ...]
     wall_kinds: tuple[str, ...]
     motion: PolylineMotion
+    polygons: PolygonMotion | None = None
 
     @classmethod
     def from_scenario(cls, scenario: Scenario, v_max: float) -> Layout:
@@ -73,11 +77,34 @@ class Layout:
             wall_names=tuple(w.name or f"wall{i}" for i, w in enumerate(walls)),
             wall_kinds=tuple(scenario.wall_kinds()),
             motion=PolylineMotion.from_specs(mov, v_max),
+            polygons=(
+                PolygonMotion.from_specs(scenario.moving_polygons, v_max)
+                if scenario.moving_polygons
+                else None
+            ),
         )
 
     @property
     def n_robots(self) -> int:
         return self.robot_radius.shape[0]
+
+    def at(self, time: float) -> Layout:
+        """This layout with the moving polygons' edges at ``time`` [s] appended to the
+        walls (kind ``"moving-polygon"``, named after their polygon), so that sensing and
+        the clearances treat them as the static polygons' edges; ``self`` when there are
+        no moving polygons."""
+        poly = self.polygons
+        if poly is None:
+            return self
+        a, b = poly.edges(time)
+        names = tuple(poly.names[p] for p in poly.owner())
+        return replace(
+            self,
+            walls_a=np.concatenate([self.walls_a, a]),
+            walls_b=np.concatenate([self.walls_b, b]),
+            wall_names=self.wall_names + names,
+            wall_kinds=self.wall_kinds + ("moving-polygon",) * len(names),
+        )
 
 
 @dataclass

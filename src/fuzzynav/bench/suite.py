@@ -99,17 +99,19 @@ def task_key(suite: str, family: str, params: dict[str, Any], seed: int, planner
 def config_hash(config: Config) -> str:
     """SHA-256 (hex) of the configuration's canonical YAML (:func:`fuzzynav.io.dump_config`).
 
-    ``sensors.position_fix`` is left out while it is at its defaults (off), so that a
-    configuration hashes as it did before the position fix existed and databases made
-    then still resume.
+    ``sensors.position_fix`` and ``collisions`` are left out while they are at their
+    defaults (off), so that a configuration hashes as it did before they existed and
+    databases made then still resume.
     """
-    from fuzzynav.config import PositionFixParams
+    from fuzzynav.config import CollisionParams, PositionFixParams
     from fuzzynav.io import dump_config
 
-    exclude = None
+    exclude: dict[str, Any] = {}
     if config.sensors.position_fix == PositionFixParams():
-        exclude = {"sensors": {"position_fix"}}
-    return hashlib.sha256(dump_config(config, exclude).encode("utf-8")).hexdigest()
+        exclude["sensors"] = {"position_fix"}
+    if config.collisions == CollisionParams():
+        exclude["collisions"] = True
+    return hashlib.sha256(dump_config(config, exclude or None).encode("utf-8")).hexdigest()
 
 
 # -- the YAML model ------------------------------------------------------------------------

@@ -241,10 +241,20 @@ class BatchSimulator:
         self.config = cfg
         self.dt = cfg.dt
         self.log_every = log_every
+        if cfg.collisions.continuous:
+            raise ValueError(
+                "config.collisions.continuous: the batched worlds check collisions at the "
+                "ticks only; run continuous checking with fuzzynav.sim.Simulator (run())"
+            )
         for w, sc in enumerate(self.scenarios):
             problem = run_size_problem(sc, cfg, log_every)
             if problem is not None:
                 raise ValueError(f"scenarios[{w}]: time_limit: {problem}")
+            if sc.moving_polygons:
+                raise ValueError(
+                    f"scenarios[{w}]: moving_polygons: the batched worlds do not move "
+                    "polygons; run this scenario with fuzzynav.sim.Simulator (run())"
+                )
         self.layouts = [Layout.from_scenario(sc, cfg.robot.v_max) for sc in self.scenarios]
         lays = self.layouts
         self.n_worlds = len(lays)

@@ -8,8 +8,10 @@ Each tick of ``dt`` (SPEC §7), for all robots at once:
    into wheel commands (a controller's ``step``, a policy, a bridge);
 3. **move**: the wheel limits (speed, acceleration) give the applied wheel speeds, the
    true pose moves along the exact arc, odometry integrates the encoders;
-4. **world**: moving obstacles move (they depend on time only);
-5. **events**: collisions and arrivals are checked on the new state.
+4. **world**: moving obstacles and moving polygons move (they depend on time only);
+5. **events**: collisions and arrivals are checked on the new state (with
+   ``config.collisions.continuous``, also over the tick's swept motion:
+   :mod:`fuzzynav.sim.sweep`).
 
 :meth:`Simulator.step` does 3-5 and then 1 of the next tick, so that after
 :meth:`~Simulator.reset` and after every step the next observation is ready in
@@ -32,13 +34,14 @@ from numpy.typing import ArrayLike, NDArray
 
 from fuzzynav.config import Config
 from fuzzynav.controllers.base import Decision, Observation, Truth
-from fuzzynav.kinematics import advance
+from fuzzynav.kinematics import advance, body_center
 from fuzzynav.record import Event
 from fuzzynav.scenario import Scenario
 from fuzzynav.sensors import bind_reader
 from fuzzynav.sim.events import detect_events
 from fuzzynav.sim.log import RunLog, plain_decision, run_size_problem
 from fuzzynav.sim.streams import encoder_errors, fix_streams, noise_streams, position_fix
+from fuzzynav.sim.sweep import swept_contacts
 from fuzzynav.world import Layout, WorldState
 
 if TYPE_CHECKING:
@@ -228,16 +231,16 @@ class Simulator:
         self._log = RunLog(n, self.state.moving.shape[0], self.n_ticks, self.log_every)
         self._events: list[Event] = []
         self._tick = 0
+        self._sensor_rngs = sensor_rngs if noisy_sensors else None
+        self._here = layout.at(0.0)  # the layout with the moving polygons at this tick
         self._read = bind_reader(
             layout.robot_radius,
-            layout.walls_a,
-            layout.walls_b,
+            self._here.walls_a,
+            self._here.walls_b,
             cfg.sensors,
-            sensor_rngs if noisy_sensors else None,
+            self._sensor_rngs,
         )
-        self._centers, self._disk_c, self._disk_r, self._clear = detect_events(
-            self.state, layout, scenario, cfg, self._events
-        )
+        self._centers, self._disk_c, self._disk_r, self._clear = self._detect()
         self._prev_centers, self._prev_moving = self._centers, self.state.moving
         self._sense()
         return self._obs
@@ -308,11 +311,19 @@ class Simulator:
         k += 1
         self._tick = k
         self._prev_centers, self._prev_moving = self._centers, state.moving
+        t0 = state.time
         state.time = round(k * cfg.dt, 9)
         state.moving = self._moving_at[k]
-        self._centers, self._disk_c, self._disk_r, self._clear = detect_events(
-            state, self.layout, self.scenario, cfg, self._events
-        )
+        if self.layout.polygons is not None:
+            self._here = self.layout.at(state.time)
+            self._read = bind_reader(
+                self.layout.robot_radius,
+                self._here.walls_a,
+                self._here.walls_b,
+                cfg.sensors,
+                self._sensor_rngs,
+            )
+        self._centers, self._disk_c, self._disk_r, self._clear = self._detect(t0)
         self._sense()
         return self._obs
 
@@ -364,6 +375,56 @@ class Simulator:
         if self._seed is None:
             raise RuntimeError("call reset() before using the simulator")
 
+    def _detect(self, t0: float | None = None) -> tuple[FloatArray, ...]:
+        """Events at the current state: the swept check over the tick from ``t0`` when
+        ``config.collisions.continuous`` (None at reset: no tick), containment in the
+        moving polygons, then :func:`~fuzzynav.sim.events.detect_events`."""
+        state, here, cfg = self.state, self._here, self.config
+        inside = None
+        if t0 is not None and cfg.collisions.continuous:
+            centers1 = body_center(state.pose, cfg.robot.axle_offset)
+            hits = swept_contacts(
+                self.layout,
+                t0,
+                state.time,
+                self._prev_centers,
+                centers1,
+                self._clear,
+                ~state.collided,
+            )
+            self._record(hits, here)
+        if here.polygons is not None:
+            centers = body_center(state.pose, cfg.robot.axle_offset)
+            inside = here.polygons.contains(centers, state.time)
+            # a polygon's first edge, in body order (disks, then the tick's walls)
+            first = len(here.body_names) + self.layout.walls_a.shape[0]
+            first = first + here.polygons.offsets[:-1]
+            hits = [
+                (int(i), state.time, int(first[np.argmax(inside[i])]))
+                for i in np.flatnonzero(inside.any(axis=1) & ~state.collided)
+            ]
+            self._record(hits, here)
+        centers, disk_c, disk_r, clear = detect_events(
+            state, here, self.scenario, cfg, self._events
+        )
+        if inside is not None and inside.any():  # inside a polygon: a negative clearance
+            rows = inside.any(axis=1)
+            clear = clear.copy()
+            clear[rows] = np.minimum(clear[rows], -here.robot_radius[rows])
+        return centers, disk_c, disk_r, clear
+
+    def _record(self, hits: list[tuple[int, float, int]], here: Layout) -> None:
+        """Record collisions ``(robot, time, body)`` at the current tick."""
+        state = self.state
+        names = here.body_names + here.wall_names
+        kinds = here.body_kinds + here.wall_kinds
+        for i, _, j in hits:
+            if state.collided[i]:
+                continue
+            robot = self.scenario.robots[i].name
+            self._events.append(Event(state.time, robot, "collision", names[j], kinds[j]))
+            state.collided[i] = True
+
     def _sense(self) -> None:
         """Sense the current tick, build its observation and log its state part."""
         state, layout = self.state, self.layout
@@ -414,8 +475,8 @@ class Simulator:
             obstacle_velocities=np.concatenate(
                 [np.zeros((n_static, 2)), (moving - self._prev_moving) / dt]
             ),
-            walls_a=layout.walls_a,
-            walls_b=layout.walls_b,
+            walls_a=self._here.walls_a,
+            walls_b=self._here.walls_b,
         )
 
     def _plain_decision(self, commands: ArrayLike) -> Decision:

@@ -1,0 +1,402 @@
+"""Moving polygons: rigid polygons travelling polylines and rotating, sensed and collided
+with exactly; and the continuous (swept) collision check.
+
+Oracles: shapely (GEOS) for the polygons' world poses (``affinity.rotate`` and
+``translate`` of the spec, with the body origin's position walked along the path by a
+plain loop), for what the sensors see (the cone clipped against the polygon, as in
+tests/test_polygons.py) and for when a robot's disk meets a polygon; closed forms for the
+tick at which a fast body crossing a robot touches it.
+"""
+
+from __future__ import annotations
+
+import math
+from typing import Any
+
+import numpy as np
+import pytest
+from hypothesis import assume, event, given, settings
+from hypothesis import strategies as st
+from pydantic import ValidationError
+from shapely import affinity
+from shapely.geometry import Point, Polygon
+
+from fuzzynav.config import Config, SensorParams
+from fuzzynav.errors import InputError
+from fuzzynav.io import dump_scenario, parse_yaml, scenario_from_dict
+from fuzzynav.polygon_motion import PolygonMotion
+from fuzzynav.scenario import MovingPolygonSpec, Scenario
+from fuzzynav.sensors import SENSOR_BEARINGS_RAD, read_sensors
+from fuzzynav.sim import Simulator
+from fuzzynav.world import Layout
+
+V_MAX = 4.0
+
+
+def robot(name: str = "R1", start: Any = (0, 0), target: Any = (90, 90), **kw: Any) -> dict:
+    return {"name": name, "start": start, "target": target, **kw}
+
+
+@st.composite
+def body_polygons(draw: st.DrawFn) -> list[tuple[float, float]]:
+    """A random simple polygon about the body origin (star-shaped, often non-convex)."""
+    n = draw(st.integers(3, 8))
+    gaps = draw(st.lists(st.floats(0.3, 1.0), min_size=n, max_size=n))
+    radii = draw(st.lists(st.floats(1.0, 8.0), min_size=n, max_size=n))
+    phase = draw(st.floats(0.0, 2 * math.pi))
+    cx, cy = draw(st.floats(-2, 2)), draw(st.floats(-2, 2))
+    angles = phase + 2 * math.pi * np.cumsum(gaps) / sum(gaps)
+    verts = [
+        (cx + r * math.cos(a), cy + r * math.sin(a)) for a, r in zip(angles, radii, strict=True)
+    ]
+    assume(Polygon(verts).is_valid)
+    return verts
+
+
+@st.composite
+def moving_polygons(draw: st.DrawFn) -> dict[str, Any]:
+    verts = draw(body_polygons())
+    n = draw(st.integers(2, 4))
+    path = draw(
+        st.lists(
+            st.tuples(st.floats(0, 100), st.floats(0, 100)), min_size=n, max_size=n, unique=True
+        )
+    )
+    segs = 2 if n == 2 else n
+    for k in range(segs if n > 2 else 1):
+        assume(math.dist(path[k], path[(k + 1) % n]) > 1.0)
+    speeds = draw(st.lists(st.floats(0.1, 3.0), min_size=segs, max_size=segs))
+    spec: dict[str, Any] = {"name": "M", "vertices": verts, "path": path, "speeds": speeds}
+    if draw(st.booleans()):
+        spec["heading"] = "path"
+    else:
+        spec["heading"] = draw(st.floats(-360, 360))
+        spec["angular_speed"] = draw(st.floats(-180, 180))
+    return spec
+
+
+def origin_oracle(spec: MovingPolygonSpec, t: float) -> tuple[float, float, int]:
+    """The body origin at ``t`` [s] and the segment it travels, walked step by step."""
+    pts = list(spec.path)
+    segs = [(pts[0], pts[1]), (pts[1], pts[0])] if len(pts) == 2 else [
+        (pts[k], pts[(k + 1) % len(pts)]) for k in range(len(pts))
+    ]  # fmt: skip
+    durations = [
+        math.dist(a, b) / (s * V_MAX) for (a, b), s in zip(segs, spec.segment_speeds(), strict=True)
+    ]
+    tau = math.fmod(t, sum(durations))
+    for k, ((a, b), d) in enumerate(zip(segs, durations, strict=True)):
+        if tau < d or k == len(segs) - 1:
+            f = min(tau / d, 1.0)
+            return a[0] + f * (b[0] - a[0]), a[1] + f * (b[1] - a[1]), k
+        tau -= d
+    raise AssertionError  # pragma: no cover
+
+
+def shapely_polygon(spec: MovingPolygonSpec, t: float) -> Polygon:
+    """The polygon at ``t``: the spec's body polygon rotated about the body origin, then
+    translated to the origin's place on its path (shapely's own trigonometry)."""
+    x, y, k = origin_oracle(spec, t)
+    if spec.follows_path:
+        pts = list(spec.path)
+        a, b = (pts[k], pts[(k + 1) % len(pts)]) if len(pts) > 2 else [
+            (pts[0], pts[1]), (pts[1], pts[0])
+        ][k]  # fmt: skip
+        angle = math.degrees(math.atan2(b[1] - a[1], b[0] - a[0]))
+    else:
+        angle = float(spec.heading) + (spec.angular_speed or 0.0) * t
+    body = Polygon(spec.vertices)
+    return affinity.translate(affinity.rotate(body, angle, origin=(0, 0)), x, y)
+
+
+# -- poses -----------------------------------------------------------------------------------
+
+
+@settings(max_examples=60, deadline=None)
+@given(spec=moving_polygons(), t=st.floats(0.0, 500.0))
+def test_world_vertices_match_shapely_at_random_times(spec, t):
+    mp = MovingPolygonSpec(**spec)
+    motion = PolygonMotion.from_specs([mp], V_MAX)
+    x, y, _ = origin_oracle(mp, t)
+    # away from a segment's end, where a rounding can pick either segment
+    o = motion.origins
+    tau = math.fmod(t, float(o.period[0]))
+    assume(np.abs(o.t_start[0][np.isfinite(o.durations[0])] - tau).min() > 1e-6)
+    got = motion.vertices(t)
+    want = np.asarray(shapely_polygon(mp, t).exterior.coords)[:-1]
+    assert got.shape == want.shape
+    assert got == pytest.approx(want, abs=1e-7)
+    _, b = motion.edges(t)
+    assert b == pytest.approx(np.roll(want, -1, axis=0), abs=1e-7)
+    assert motion.poses(t)[0, :2] == pytest.approx([x, y], abs=1e-9)
+
+
+def test_heading_path_turns_at_the_ends_of_a_back_and_forth_path():
+    mp = MovingPolygonSpec(
+        name="M", vertices=[(-2, -1), (2, -1), (3, 0), (2, 1), (-2, 1)],
+        path=[(10, 10), (30, 10)], speeds=[0.5], heading="path",
+    )  # fmt: skip
+    motion = PolygonMotion.from_specs([mp], V_MAX)  # 10 s out, 10 s back
+    assert motion.poses(5.0)[0] == pytest.approx([20, 10, 0.0])
+    assert motion.poses(15.0)[0] == pytest.approx([20, 10, -math.pi])  # [-pi, pi)
+    assert motion.vertices(15.0)[2] == pytest.approx([17, 10])  # the nose points west
+
+
+# -- sensing and collisions ------------------------------------------------------------------
+
+
+def cone_distance_oracle(origin, direction, beta, reach, shape) -> float:
+    """Nearest point of the filled ``shape`` inside the cone (below ``reach``, else inf):
+    the cone's triangle clipped against the shape (as tests/test_polygons.py)."""
+    length = reach / math.cos(beta) * 1.01
+    angles = [direction - beta, direction + beta]
+    corners = [tuple(origin + length * np.array([math.cos(a), math.sin(a)])) for a in angles]
+    part = Polygon([tuple(origin), *corners]).intersection(shape)
+    if part.is_empty:
+        return math.inf
+    d = Point(origin).distance(part)
+    return d if d < reach else math.inf
+
+
+@settings(max_examples=40, deadline=None)
+@given(
+    spec=moving_polygons(),
+    t=st.floats(0.0, 200.0),
+    dx=st.floats(-30, 30),
+    dy=st.floats(-30, 30),
+    heading=st.floats(-math.pi, math.pi),
+)
+def test_readings_against_a_moving_polygon_match_shapely(spec, t, dx, dy, heading):
+    mp = MovingPolygonSpec(**spec)
+    shape = shapely_polygon(mp, t)
+    x, y, _ = origin_oracle(mp, t)
+    origin = np.array([x + dx, y + dy])  # near the polygon
+    assume(shape.distance(Point(origin)) > 1e-6)  # sensing from outside
+    sc = Scenario(
+        name="s", robots=[robot(start=(1000, 1000), target=(1100, 1000))], moving_polygons=[spec]
+    )
+    layout = Layout.from_scenario(sc, V_MAX).at(t)
+    assert layout.wall_kinds == ("moving-polygon",) * len(mp.vertices)
+    params, r = SensorParams(), 4.0
+    readings, hit = read_sensors(
+        origin[None, :], np.array([heading]), np.array([r]), origin[None, :], np.array([r]),
+        np.array([0]), layout.walls_a, layout.walls_b, params,
+    )  # fmt: skip
+    beta, rho = math.radians(params.beam_half_angle), params.range
+    event(f"beams with an echo: {min(int((readings < rho).sum()), 4)}+")
+    for j, bearing in enumerate(SENSOR_BEARINGS_RAD):
+        d = cone_distance_oracle(origin, heading + bearing, beta, rho + r, shape)
+        assume(not math.isfinite(d) or abs(d - r - rho) > 1e-6)
+        expected = rho if not math.isfinite(d) else max(d - r, 0.0)
+        assert readings[0, j] == pytest.approx(expected, abs=1e-6), (j, d)
+        if expected < rho:
+            assert layout.wall_names[hit[0, j] - 1] == "M"
+
+
+def standing_run(sc: Scenario, config: Config | None = None) -> Simulator:
+    """Run ``sc`` with every robot standing still; return the simulator at the end."""
+    sim = Simulator(sc, config)
+    sim.reset()
+    while not sim.done:
+        sim.step(np.zeros((sim.n_robots, 2)))
+    return sim
+
+
+@settings(max_examples=25, deadline=None)
+@given(spec=moving_polygons(), x=st.floats(10, 90), y=st.floats(10, 90))
+def test_a_robot_collides_exactly_when_shapely_says_its_disk_meets_the_polygon(spec, x, y):
+    r, dt, limit = 4.0, 0.1, 6.0
+    mp = MovingPolygonSpec(**spec)
+    ticks = np.arange(round(limit / dt) + 1)
+    gaps = []
+    for k in ticks:
+        shape = shapely_polygon(mp, round(k * dt, 9))
+        inside = shape.contains(Point(x, y))
+        gaps.append(-1.0 if inside else shape.exterior.distance(Point(x, y)) - r)
+    gaps = np.array(gaps)
+    assume(gaps[0] > 1e-6)  # a valid start
+    assume(np.abs(gaps).min() > 1e-6)  # no touching within rounding
+    sc = Scenario(
+        name="c", time_limit=limit, robots=[robot(start=(x, y), target=(x + 200, y))],
+        moving_polygons=[spec],
+    )  # fmt: skip
+    sim = standing_run(sc)
+    hits = np.flatnonzero(gaps < 0)
+    event("collision" if hits.size else "no collision")
+    if hits.size == 0:
+        assert sim.events == ()
+    else:
+        (ev,) = sim.events
+        assert (ev.kind, ev.other, ev.other_kind) == ("collision", "M", "moving-polygon")
+        assert ev.time == pytest.approx(hits[0] * dt)
+
+
+def test_a_robot_swallowed_by_a_big_fast_polygon_collides():
+    # a 40 x 40 square jumps 20 units a tick: at t = 0.5 the robot (r = 4) is deep inside,
+    # more than 4 units from every edge; the tick check still sees it (containment)
+    sc = Scenario(
+        name="big", time_limit=1.0, robots=[robot(start=(60, 50), target=(200, 50))],
+        moving_polygons=[{
+            "name": "M", "vertices": [(-20, -20), (20, -20), (20, 20), (-20, 20)],
+            "path": [(-50, 50), (250, 50)], "speeds": [50],
+        }],
+    )  # fmt: skip
+    (ev,) = standing_run(sc).events
+    assert (ev.time, ev.other, ev.other_kind) == (0.5, "M", "moving-polygon")
+
+
+# -- continuous collision checking -----------------------------------------------------------
+
+
+def bullet_world(body: str) -> Scenario:
+    """A robot (r = 4) standing at (50, 50) and a body crossing it at 120 units/s (12 units a
+    tick > 2 r + its size): at the ticks it is 6 units before and 6 units past the robot's
+    centre, never overlapping; between t = 0.5 and 0.6 it passes through."""
+    kw: dict[str, Any] = {}
+    if body == "disk":
+        kw["moving_obstacles"] = [
+            {"name": "B", "radius": 0.5, "vertices": [(50, -16), (50, 116)], "speeds": [30]}
+        ]
+    else:  # a thin plank, 8 units wide across the motion, 1 unit thick, spinning
+        kw["moving_polygons"] = [{
+            "name": "B", "vertices": [(-0.5, -4), (0.5, -4), (0.5, 4), (-0.5, 4)],
+            "path": [(50, -16), (50, 116)], "speeds": [30], "heading": 90, "angular_speed": 1,
+        }]  # fmt: skip
+    return Scenario(
+        name="bullet", time_limit=2.0, robots=[robot(start=(50, 50), target=(90, 90))], **kw
+    )
+
+
+@pytest.mark.parametrize("body", ["disk", "polygon"])
+def test_a_body_crossing_a_robot_within_one_tick_collides_only_with_continuous_checking(body):
+    sc = bullet_world(body)
+    off = standing_run(sc, Config(collisions={"continuous": False}))
+    assert off.events == ()  # the tunnelling: missed at every tick
+    assert (off.clearance > 0).all()
+    on = standing_run(sc, Config(collisions={"continuous": True}))
+    (ev,) = on.events
+    kind = "moving" if body == "disk" else "moving-polygon"
+    assert (ev.time, ev.robot, ev.kind, ev.other, ev.other_kind) == (
+        0.6,
+        "R1",
+        "collision",
+        "B",
+        kind,
+    )
+
+
+def test_continuous_checking_finds_a_graze_between_ticks_and_no_more():
+    # a fast disk passing 4.2 from the robot's centre (< 4 + 0.5) between two ticks, 7.3
+    # away at both: a collision at the tick of the graze; 4.6 away (a gap of 0.1): none
+    sc = Scenario(
+        name="graze", time_limit=2.0, robots=[robot(start=(50, 50), target=(90, 90))],
+        moving_obstacles=[
+            {"name": "B", "radius": 0.5, "vertices": [(54.2, -16), (54.2, 116)], "speeds": [30]}
+        ],
+    )  # fmt: skip
+    assert standing_run(sc, Config(collisions={"continuous": False})).events == ()
+    (ev,) = standing_run(sc, Config(collisions={"continuous": True})).events
+    assert (ev.time, ev.other) == (0.6, "B")
+    # and one that passes 4.6 away (gap 0.1) is not a collision
+    far = sc.model_copy(
+        update={
+            "moving_obstacles": [
+                sc.moving_obstacles[0].model_copy(update={"vertices": [(54.6, -16), (54.6, 116)]})
+            ]
+        }
+    )
+    assert standing_run(far, Config(collisions={"continuous": True})).events == ()
+
+
+# -- validation --------------------------------------------------------------------------------
+
+BOX = [[-3, -2], [3, -2], [3, 2], [-3, 2]]
+
+
+def with_movers(*movers: dict[str, Any]) -> dict[str, Any]:
+    base = {"name": "M1", "vertices": BOX, "path": [[50, 20], [50, 80]], "speeds": [0.5]}
+    return {
+        "name": "t",
+        "robots": [robot(start=(10, 10), target=(90, 10))],
+        "moving_polygons": [base | m for m in movers],
+    }
+
+
+@pytest.mark.parametrize(
+    ("data", "field", "phrase"),
+    [
+        (with_movers({"vertices": [[0, 0], [1, 0]]}), "moving_polygons[0].vertices",
+         "at least 3 vertices, got 2"),
+        (with_movers({"vertices": [[0, 0], [2, 2], [2, 0], [0, 2]]}),
+         "moving_polygons[0].vertices", "not a simple polygon"),
+        (with_movers({"vertices": [[0, 0], [1, 0], [1, 0], [0, 1]]}),
+         "moving_polygons[0].vertices[2]", "zero length"),
+        (with_movers({"vertices": [[0, 0], [1, 0], [float("inf"), 1]]}),
+         "moving_polygons[0].vertices[2][0]", "finite"),
+        (with_movers({"path": [[50, 20]]}), "moving_polygons[0].path", "at least 2"),
+        (with_movers({"path": [[50, 20], [50, 20]]}), "moving_polygons[0].path[1]",
+         "zero length"),
+        (with_movers({"speeds": [1, 2, 3]}), "moving_polygons[0].speeds", "1 value or one per"),
+        (with_movers({"speeds": [0]}), "moving_polygons[0].speeds[0]", "greater than 0"),
+        (with_movers({"heading": "along"}), "moving_polygons[0].heading",
+         "expected a number [deg] or 'path', got 'along'"),
+        (with_movers({"heading": float("nan")}), "moving_polygons[0].heading", "finite"),
+        (with_movers({"heading": "path", "angular_speed": 10}),
+         "moving_polygons[0].angular_speed", "left out with 'heading: path'"),
+        (with_movers({"angular_speed": True}), "moving_polygons[0].angular_speed", "number"),
+        (with_movers({"spin": 3}), "moving_polygons[0].spin", "unknown key"),
+        (with_movers({"name": "R1"}), "moving_polygons[0].name", "duplicate name 'R1'"),
+        (with_movers({"path": [[12, 10], [50, 80]]}), "robots[0].start",
+         "starts overlapping moving polygon 'M1' at t = 0"),
+        (with_movers({"path": [[14, 13], [50, 80]], "heading": "path"}), "robots[0].start",
+         "starts overlapping moving polygon 'M1' at t = 0 (distance"),
+    ],
+)  # fmt: skip
+def test_bad_moving_polygons_are_refused_naming_the_field(data, field, phrase):
+    with pytest.raises(InputError) as info:
+        scenario_from_dict(data, "my.yaml")
+    err = info.value
+    assert (err.file, err.field) == ("my.yaml", field), str(err)
+    assert phrase in err.reason, str(err)
+    assert "\n" not in str(err)
+
+
+def test_moving_polygons_round_trip_through_yaml():
+    sc = scenario_from_dict(with_movers({"angular_speed": 30}, {"name": "M2", "heading": "path"}))
+    assert scenario_from_dict(parse_yaml(dump_scenario(sc))) == sc
+    with pytest.raises(ValidationError):
+        MovingPolygonSpec(name="x", vertices=BOX, path=[(0, 0), (1, 0)], speeds=[1], heading=None)
+
+
+def test_the_start_check_uses_the_pose_at_time_zero():
+    # heading: path turns the 6 x 4 box along the path: a robot 2.5 units beside the path
+    # overlaps the box only when the box lies across the path (heading 90)
+    clear = with_movers({"path": [[10, 20], [80, 20]], "heading": "path"})
+    clear["robots"] = [robot(start=(10, 26.5), target=(90, 90))]
+    scenario_from_dict(clear)  # box along x: half-height 2, gap 4.5 - 4 = 0.5
+    across = with_movers({"path": [[10, 20], [80, 20]], "heading": 90})
+    across["robots"] = clear["robots"]
+    with pytest.raises(InputError, match=r"robots\[0\]\.start"):
+        scenario_from_dict(across)  # box across: half-height 3, gap -0.5
+
+
+# -- the batched worlds ----------------------------------------------------------------------
+
+
+def test_the_batched_worlds_refuse_moving_polygons_and_continuous_checking():
+    from fuzzynav.sim.batch import BatchSimulator
+    from fuzzynav.simulate import run
+
+    plain = Scenario(name="p", robots=[robot(start=(10, 10), target=(30, 10))])
+    movers = scenario_from_dict(with_movers({"angular_speed": 30}))
+    with pytest.raises(ValueError, match=r"^scenarios\[1\]: moving_polygons: "):
+        BatchSimulator([plain, movers])
+    with pytest.raises(ValueError, match=r"^config.collisions.continuous: "):
+        BatchSimulator([plain], Config(collisions={"continuous": True}))
+    # run() (the Simulator) runs them: the robot drives below the spinning box's path
+    traj = run(movers, Config(collisions={"continuous": True}), seed=0)
+    assert traj.outcome() == "1 arrived"
+    mp = movers.moving_polygons[0]
+    poses = zip(traj.t, traj.pose[:, 0, :2], strict=True)
+    gaps = [shapely_polygon(mp, t).distance(Point(*p)) for t, p in poses]
+    assert min(gaps) > 4.0
