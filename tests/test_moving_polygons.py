@@ -400,3 +400,83 @@ def test_the_batched_worlds_refuse_moving_polygons_and_continuous_checking():
     poses = zip(traj.t, traj.pose[:, 0, :2], strict=True)
     gaps = [shapely_polygon(mp, t).distance(Point(*p)) for t, p in poses]
     assert min(gaps) > 4.0
+
+
+def test_the_collision_option_leaves_the_config_hash_alone_while_it_is_off():
+    from fuzzynav.bench.suite import config_hash
+
+    # the hash of the default configuration since 02521cd (tests/test_bench.py)
+    want = "cb7c35766c962a7f2738faf9fb649377c2c3a911a67618164b29a2cc5e678558"
+    assert config_hash(Config(collisions={"continuous": False})) == want
+    assert config_hash(Config(collisions={"continuous": True})) != want
+
+
+# -- drawing -------------------------------------------------------------------------------
+
+
+def drawn_scenario() -> Scenario:
+    """A 10 x 6 box sliding east at 4 units/s and turning at 90 deg/s, far from the robot."""
+    return Scenario(
+        name="drawn", time_limit=8.0, robots=[robot(start=(10, 10), target=(90, 10))],
+        moving_polygons=[{
+            "name": "M", "vertices": [(-5, -3), (5, -3), (5, 3), (-5, 3)],
+            "path": [(20, 50), (80, 50)], "speeds": [1], "angular_speed": 90,
+        }],
+    )  # fmt: skip
+
+
+def corners(sc: Scenario, t: float) -> np.ndarray:
+    return np.asarray(shapely_polygon(sc.moving_polygons[0], t).exterior.coords)[:-1]
+
+
+def test_the_path_graph_and_the_animation_draw_the_polygon_where_it_is():
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    from fuzzynav.plot.animate import Animator
+    from fuzzynav.plot.run import path_graph
+    from fuzzynav.simulate import run
+
+    sc = drawn_scenario()
+    traj = run(sc)
+    art = path_graph(traj)
+    first = np.asarray(art.moving_polygon_start[0].get_xy())[:4]
+    last = np.asarray(art.moving_polygon_end[0].get_xy())[:4]
+    assert first == pytest.approx(corners(sc, 0.0), abs=1e-9)
+    assert last == pytest.approx(corners(sc, float(traj.t[-1])), abs=1e-9)
+    path = np.asarray(art.moving_polygon_paths[0].get_xydata())
+    assert path.tolist() == [[20, 50], [80, 50]]
+    lo, hi = art.ax.get_xlim(), art.ax.get_ylim()
+    assert lo[1] >= last[:, 0].max() and hi[1] >= last[:, 1].max()
+    plt.close("all")
+
+    anim = Animator(traj)
+    for t in (0.0, 1.5, 3.3):
+        k = anim.row(t)
+        drawn = np.asarray(anim.update(t).polygons[0].get_xy())[:4]
+        assert drawn == pytest.approx(corners(sc, float(traj.t[k])), abs=1e-9)
+    assert len(anim.artists.polygons) == 1
+    assert anim.artists.polygons[0] in anim.artists.dynamic
+    legend = [h.get_label() for h in anim.artists.legend.legend_handles]
+    assert "moving polygon" in legend
+    plt.close("all")
+
+
+def test_the_replay_carries_the_polygon_at_every_row():
+    from fuzzynav.replay import decode_replay, replay_html
+    from fuzzynav.simulate import run
+
+    sc = drawn_scenario()
+    traj = run(sc)
+    data = decode_replay(replay_html(traj))
+    (meta,) = data.meta["scene"]["moving_polygons"]
+    assert meta == {"name": "M", "n_vertices": 4, "path": [[20, 50], [80, 50]], "closed": False}
+    assert data.polygons is not None
+    assert data.polygons.shape == (len(traj.t), 4, 2)
+    for k in range(0, len(traj.t), 7):
+        assert data.polygons[k] == pytest.approx(corners(sc, float(traj.t[k])), abs=0.0051)
+    # a scenario without moving polygons has no such field
+    plain = decode_replay(replay_html(run(Scenario(name="p", robots=[robot(target=(20, 0))]))))
+    assert plain.polygons is None

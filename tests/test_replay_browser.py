@@ -415,3 +415,29 @@ def test_a_subsampled_log_is_labelled_with_its_ticks(browser: Any, tmp_path: Pat
         assert p.hook("setTick(12)") == 12
         assert p.page.locator("#tick-label").inner_text() == f"tick 60 / {last}"
         assert p.page.locator("#clock").inner_text() == "t = 6.0 s"
+
+
+def test_a_moving_polygon_is_drawn_where_it_is_at_the_shown_row(browser: Any, tmp_path: Path):
+    """The rotating box of tests/test_moving_polygons.py at two rows: a point inside it at
+    row 20 (t = 2 s) has the moving bodies' fill; at row 60 the box has moved on."""
+    from test_moving_polygons import corners, drawn_scenario
+
+    sc = drawn_scenario()
+    path = tmp_path / "moving-polygon.html"
+    write_replay(run(sc), path)
+    box = corners(sc, 2.0)  # origin (28, 50), turned 180 deg
+    inner = tuple(0.8 * box[0] + 0.2 * box[2])  # off the centre, where the name is
+    outer = (28.0, 54.5)  # 1.5 units above the box
+    with _open(browser, path) as p:  # one readback per page (more make Chromium warn)
+        p.load()
+        p.hook("setTick(20)")
+        fill, ground = _pixels(p, [inner, outer])
+        assert fill[:3] == [0x47, 0x55, 0x69]  # #475569, as the moving disks
+        assert ground != fill
+        assert "moving polygon" in p.page.locator("#legend").inner_text()
+        assert "1 moving polygon" in p.page.locator("#run-info").inner_text()
+    with _open(browser, path) as p:
+        p.load()
+        p.hook("setTick(60)")
+        (later,) = _pixels(p, [inner])
+        assert later == ground

@@ -114,6 +114,7 @@ FIELD_DECIMALS: dict[str, int] = {
     "D": 2,
     "clearance": 2,
     "obstacles": 2,
+    "polygons": 2,
     "subgoal": 2,
     "tracks": 2,
 }
@@ -123,7 +124,7 @@ FIELD_DECIMALS: dict[str, int] = {
 DIAGNOSTICS: dict[str, tuple[int | None, ...]] = {"subgoal": (2,), "tracks": (None, 5)}
 
 #: Fields stored as differences along time (always finite).
-_DELTA_FIELDS = frozenset({"position", "heading", "obstacles"})
+_DELTA_FIELDS = frozenset({"position", "heading", "obstacles", "polygons"})
 
 _TEMPLATE_FILES = ("replay.html", "replay.js", "replay.css")
 _PLACEHOLDER = re.compile(r"/\*@(TITLE|CSS|JS|META|DATA)@\*/")
@@ -176,19 +177,36 @@ def _series(traj: Trajectory, rows: NDArray[np.intp]) -> dict[str, NDArray[np.fl
     """The embedded per-tick arrays at ``rows``, in their embedded units."""
     pose = traj.pose[rows]
     heading = (np.degrees(pose[:, :, 2]) + 180.0) % 360.0 - 180.0
-    return {
-        "position": pose[:, :, :2],
-        "heading": heading,
-        "wheels": traj.wheels[rows],
-        "readings": traj.readings[rows],
-        "R": traj.R[rows],
-        "Phi": traj.Phi[rows],
-        "phi": traj.phi[rows],
-        "Psi": traj.Psi[rows],
-        "D": traj.D[rows],
-        "clearance": traj.clearance[rows],
-        "obstacles": traj.obstacles[rows],
-    } | _diagnostics(traj, rows)
+    return (
+        {
+            "position": pose[:, :, :2],
+            "heading": heading,
+            "wheels": traj.wheels[rows],
+            "readings": traj.readings[rows],
+            "R": traj.R[rows],
+            "Phi": traj.Phi[rows],
+            "phi": traj.phi[rows],
+            "Psi": traj.Psi[rows],
+            "D": traj.D[rows],
+            "clearance": traj.clearance[rows],
+            "obstacles": traj.obstacles[rows],
+        }
+        | _polygons(traj, rows)
+        | _diagnostics(traj, rows)
+    )
+
+
+def _polygons(traj: Trajectory, rows: NDArray[np.intp]) -> dict[str, NDArray[np.float64]]:
+    """The moving polygons' corners (K, E, 2) at ``rows`` [units, world frame], polygon
+    after polygon (:meth:`fuzzynav.polygon_motion.PolygonMotion.vertices` at the rows'
+    times), when the scenario has moving polygons."""
+    sc = traj.scenario
+    if not sc.moving_polygons:
+        return {}
+    from fuzzynav.polygon_motion import PolygonMotion
+
+    motion = PolygonMotion.from_specs(sc.moving_polygons, traj.config.robot.v_max)
+    return {"polygons": np.stack([motion.vertices(float(t)) for t in traj.t[rows]])}
 
 
 def _diagnostics(traj: Trajectory, rows: NDArray[np.intp]) -> dict[str, NDArray[np.float64]]:
@@ -298,6 +316,16 @@ def _scene_meta(traj: Trajectory) -> dict[str, Any]:
         "polygon_obstacles": [
             {"name": p.name, "vertices": [list(v) for v in p.vertices]}
             for p in sc.polygon_obstacles
+        ],
+        # their corners at every kept row are the field "polygons", polygon after polygon
+        "moving_polygons": [
+            {
+                "name": p.name,
+                "n_vertices": len(p.vertices),
+                "path": [list(v) for v in p.path],
+                "closed": len(p.path) > 2,
+            }
+            for p in sc.moving_polygons
         ],
         # walls and arena sides; the polygons' edges are drawn as the filled polygons
         "walls": [
@@ -475,6 +503,9 @@ class ReplayData:
         robot as it is to the odometry pose; NaN = none], or None when the log has none
     tracks : (K, N, P, 5) the controller's tracks [x, y units; vx, vy units/s; radius
         units; placed like ``subgoal``; NaN rows = empty slots], or None
+    polygons : (K, E, 2) the moving polygons' corners [units, world frame], polygon after
+        polygon (``meta["scene"]["moving_polygons"][p]["n_vertices"]`` each), or None
+        when the scenario has none
     """
 
     meta: dict[str, Any]
@@ -495,6 +526,7 @@ class ReplayData:
     obstacles: NDArray[np.float64]
     subgoal: NDArray[np.float64] | None = None
     tracks: NDArray[np.float64] | None = None
+    polygons: NDArray[np.float64] | None = None
 
 
 def _script_text(page: str, element_id: str) -> str:

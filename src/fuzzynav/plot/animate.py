@@ -57,6 +57,7 @@ from matplotlib.image import AxesImage
 from matplotlib.layout_engine import LayoutEngine, PlaceHolderLayoutEngine
 from matplotlib.lines import Line2D
 from matplotlib.patches import Circle, FancyArrow, Patch
+from matplotlib.patches import Polygon as PolygonPatch
 from matplotlib.patheffects import withStroke
 from matplotlib.transforms import Affine2D
 from numpy.typing import ArrayLike, NDArray
@@ -446,6 +447,9 @@ class FrameArtists:
     obstacles: list[Circle] = field(default_factory=list)
     obstacle_headings: list[FancyArrow] = field(default_factory=list)
     obstacle_labels: list[Text] = field(default_factory=list)
+    #: the moving polygons at the frame's row, and their names
+    polygons: list[PolygonPatch] = field(default_factory=list)
+    polygon_labels: list[Text] = field(default_factory=list)
     beams: PolyCollection | None = None
     clock: Text | None = None
     legend: Legend | None = None
@@ -457,6 +461,7 @@ class FrameArtists:
         """The artists that change from frame to frame."""
         out: list[Artist] = [*self.trails, *self.bodies, *self.headings, *self.labels]
         out += [*self.obstacles, *self.obstacle_headings, *self.obstacle_labels]
+        out += [*self.polygons, *self.polygon_labels]
         if self.beams is not None:
             out.append(self.beams)
         if self.clock is not None:
@@ -497,6 +502,8 @@ def frame_legend_handles(
         other.append(Line2D([], [], color="0.15", lw=2.5, label="wall"))
     if sc.moving_obstacles:
         other.append(Patch(**MOVING_END, label="moving obstacle"))
+    if sc.moving_polygons:
+        other.append(Patch(**MOVING_END, label="moving polygon"))
         other.append(Line2D([], [], color=MOVING_COLOR, ls="--", lw=1.0, label="… its path"))
     if beams:
         other.append(Patch(facecolor=NO_ECHO_RGBA[:3], alpha=0.25, label="beam: no echo"))
@@ -655,8 +662,10 @@ class Animator:
         for a in (
             *bg.paths, *bg.start_disks, *bg.end_disks, *bg.headings, *bg.robot_labels,
             *bg.moving_start, *bg.moving_end, *bg.moving_labels, *bg.moving_end_labels,
+            *bg.moving_polygon_start, *bg.moving_polygon_end, *bg.moving_polygon_labels,
         ):  # fmt: skip
             a.remove()
+        bg.moving_polygon_start, bg.moving_polygon_end, bg.moving_polygon_labels = [], [], []
         if bg.collisions is not None:
             bg.collisions.remove()
         bg.paths, bg.start_disks, bg.end_disks, bg.headings, bg.robot_labels = [], [], [], [], []
@@ -684,6 +693,22 @@ class Animator:
                 ax.text(0.0, 0.0, mob.name, ha="left", va="bottom", fontsize=8, color="0.1",
                         zorder=3.8, path_effects=stroke)
             )  # fmt: skip
+        self._polygon_motion = None
+        if sc.moving_polygons:
+            from fuzzynav.polygon_motion import PolygonMotion
+
+            self._polygon_motion = PolygonMotion.from_specs(
+                sc.moving_polygons, traj.config.robot.v_max
+            )
+            for spec in sc.moving_polygons:
+                patch = PolygonPatch(np.zeros((len(spec.vertices), 2)), closed=True, zorder=3.6,
+                                     **MOVING_END)  # fmt: skip
+                ax.add_patch(patch)
+                art.polygons.append(patch)
+                art.polygon_labels.append(
+                    ax.text(0.0, 0.0, spec.name, ha="center", va="center", fontsize=8,
+                            color="0.1", zorder=3.8, path_effects=stroke)
+                )  # fmt: skip
         for i, spec in enumerate(sc.robots[:n]):
             color = robot_color(i)
             (line,) = ax.plot([], [], color=color, lw=1.5, alpha=0.9, zorder=4.0)
@@ -799,6 +824,11 @@ class Animator:
             disk.set_center((float(c[0]), float(c[1])))
             _set_arrow(art.obstacle_headings[j], c, float(self._obstacle_heading[k, j]), r)
             art.obstacle_labels[j].set_position((c[0] + 0.8 * r + 0.5, c[1] + 0.8 * r + 0.5))
+        if self._polygon_motion is not None:
+            shapes = self._polygon_motion.polygons(float(self._t[k]))
+            for patch, label, verts in zip(art.polygons, art.polygon_labels, shapes, strict=True):
+                patch.set_xy(verts)
+                label.set_position(tuple(verts.mean(axis=0)))
         if art.beams is not None:
             reads = self._readings[k]
             verts = beam_polygons(centers, pose[:, 2], self._radii, reads, self._half_angle)

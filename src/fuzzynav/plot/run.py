@@ -241,6 +241,11 @@ class PathGraphArtists:
     moving_end: list[Circle] = field(default_factory=list)
     moving_labels: list[Text] = field(default_factory=list)
     moving_end_labels: list[Text] = field(default_factory=list)
+    #: moving polygons: path (dashed), the polygon at the first and the last row, labels
+    moving_polygon_paths: list[Line2D] = field(default_factory=list)
+    moving_polygon_start: list[PolygonPatch] = field(default_factory=list)
+    moving_polygon_end: list[PolygonPatch] = field(default_factory=list)
+    moving_polygon_labels: list[Text] = field(default_factory=list)
     paths: list[Line2D] = field(default_factory=list)
     markers: list[Line2D] = field(default_factory=list)
     start_disks: list[Circle] = field(default_factory=list)
@@ -259,6 +264,48 @@ class PathGraphArtists:
     target_points: PathCollection | None = None
 
 
+def _moving_polygons(
+    ax: Axes,
+    art: PathGraphArtists,
+    traj: Trajectory,
+    label: bool,
+    grow: Callable[..., None],
+) -> None:
+    """Draw each moving polygon's path and the polygon at the first and the last logged
+    time (poses from :class:`fuzzynav.polygon_motion.PolygonMotion`, a function of time)."""
+    sc = traj.scenario
+    if not sc.moving_polygons:
+        return
+    from fuzzynav.polygon_motion import PolygonMotion
+
+    motion = PolygonMotion.from_specs(sc.moving_polygons, traj.config.robot.v_max)
+    t = np.asarray(traj.t, dtype=float)
+    t0, t1 = (float(t[0]), float(t[-1])) if t.size else (0.0, 0.0)
+    first, last = motion.polygons(t0), motion.polygons(t1)
+    for p, spec in enumerate(sc.moving_polygons):
+        path = np.asarray(spec.path, dtype=float)
+        if len(path) >= 3:
+            path = np.vstack([path, path[:1]])
+        (line,) = ax.plot(path[:, 0], path[:, 1], color=MOVING_COLOR, lw=1.0, ls="--", zorder=1.5)
+        art.moving_polygon_paths.append(line)
+        for v in path:
+            grow(*v, pad=0.0)
+        for style, verts, out, z in (
+            (MOVING_START, first[p], art.moving_polygon_start, 2.0),
+            (MOVING_END, last[p], art.moving_polygon_end, 2.2),
+        ):
+            patch = PolygonPatch(verts, closed=True, zorder=z, **style)
+            ax.add_patch(patch)
+            out.append(patch)
+            for v in verts:
+                grow(*v, pad=0.0)
+        if label:
+            at = _inside_point(last[p])
+            art.moving_polygon_labels.append(
+                ax.text(*at, spec.name, ha="center", va="center", fontsize=8, zorder=3)
+            )
+
+
 def path_graph(
     traj: Trajectory,
     ax: Axes | None = None,
@@ -275,7 +322,9 @@ def path_graph(
     static obstacles (grey disks, labelled with their names), the polygon obstacles
     (grey filled polygons, labelled), each moving obstacle's
     polyline (dashed, closed for three or more vertices) with the obstacle at its
-    start (dashed outline, labelled) and final (filled) positions, and for every
+    start (dashed outline, labelled) and final (filled) positions, each moving polygon's
+    path (dashed) with the polygon at the first and the last logged time (outlined,
+    filled, labelled at the last), and for every
     robot: its true axle-centre path, a marker every ``mark_every`` seconds, its body
     outline at the start (dashed) and the end (solid) with a heading arrow, and its
     target (``x``, labelled ``T1``...). Collisions are red stars at the robot's
@@ -419,6 +468,8 @@ def path_graph(
             )
             _box(*off, pad=3.0)
 
+    _moving_polygons(ax, art, traj, label_moving, _box)
+
     # Robots.
     if not detail:
         _robot_summary(art, traj, pose, boxes)
@@ -543,7 +594,7 @@ def path_graph(
             handles.append(
                 Patch(facecolor=STATIC_FACE, edgecolor=STATIC_EDGE, label="static obstacle")
             )
-        if sc.moving_obstacles:
+        if sc.moving_obstacles or sc.moving_polygons:
             handles.append(
                 Line2D([], [], color=MOVING_COLOR, ls="--", lw=1.0, label="moving obstacle: path")
             )

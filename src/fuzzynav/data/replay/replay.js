@@ -184,6 +184,32 @@
     return { x, y };
   }
 
+  // Corners of moving polygon p at the clock (interpolated while playing), world frame;
+  // the field "polygons" holds every polygon's corners, polygon after polygon.
+  function polygonCorners(p) {
+    const k = S.k, mp = M.scene.moving_polygons, v = F.polygons.v;
+    let first = 0;
+    for (let q = 0; q < p; q++) first += mp[q].n_vertices;
+    const E = F.polygons.shape[1];
+    let f = 0;
+    if (S.playing && k + 1 < K) {
+      const t0 = F.t.v[k], t1 = F.t.v[k + 1];
+      f = Math.min(1, Math.max(0, (S.time - t0) / (t1 - t0)));
+    }
+    const out = [];
+    for (let n = first; n < first + mp[p].n_vertices; n++) {
+      const a = (k * E + n) * 2;
+      let x = v[a], y = v[a + 1];
+      if (f > 0) {
+        const b = ((k + 1) * E + n) * 2;
+        x += f * (v[b] - x);
+        y += f * (v[b + 1] - y);
+      }
+      out.push([x, y]);
+    }
+    return out;
+  }
+
   // ---------------------------------------------------------------- view transform
 
   const sx = (x) => S.view.ox + x * S.view.scale;
@@ -207,6 +233,11 @@
     sc.moving_obstacles.forEach((o) => o.vertices.forEach((v) => grow(v[0], v[1], o.radius)));
     sc.walls.forEach((w) => { grow(w.a[0], w.a[1], 0); grow(w.b[0], w.b[1], 0); });
     sc.polygon_obstacles.forEach((p) => p.vertices.forEach((v) => grow(v[0], v[1], 0)));
+    (sc.moving_polygons || []).forEach((p) => p.path.forEach((v) => grow(v[0], v[1], 0)));
+    if (F.polygons) {
+      const v = F.polygons.v;
+      for (let a = 0; a < v.length; a += 2) grow(v[a], v[a + 1], 0);
+    }
     return { x0, y0, x1, y1 };
   }
 
@@ -335,6 +366,12 @@
       if (o.closed) ctx.closePath();
       ctx.stroke();
     }
+    for (const o of M.scene.moving_polygons || []) {
+      ctx.beginPath();
+      o.path.forEach((v, n) => (n ? ctx.lineTo(sx(v[0]), sy(v[1])) : ctx.moveTo(sx(v[0]), sy(v[1]))));
+      if (o.closed) ctx.closePath();
+      ctx.stroke();
+    }
     ctx.setLineDash([]);
     ctx.fillStyle = "#64748b";
     for (const o of M.scene.moving_obstacles) {
@@ -456,6 +493,26 @@
       ctx.strokeStyle = "#1e293b";
       ctx.stroke();
       label(o.name, sx(p.x), sy(p.y), { size: 10, color: "#ffffff", align: "center", halo: false, weight: "700" });
+    });
+  }
+
+  // Moving polygons: filled like the moving disks, at their corners of the shown row.
+  function drawMovingPolygons() {
+    if (!F.polygons) return;
+    M.scene.moving_polygons.forEach((o, p) => {
+      const v = polygonCorners(p);
+      ctx.beginPath();
+      v.forEach((q, n) => (n ? ctx.lineTo(sx(q[0]), sy(q[1])) : ctx.moveTo(sx(q[0]), sy(q[1]))));
+      ctx.closePath();
+      ctx.fillStyle = "#475569";
+      ctx.fill();
+      ctx.lineWidth = 1.2;
+      ctx.lineJoin = "round";
+      ctx.strokeStyle = "#1e293b";
+      ctx.stroke();
+      const cx = v.reduce((a, q) => a + q[0], 0) / v.length;
+      const cy = v.reduce((a, q) => a + q[1], 0) / v.length;
+      label(o.name, sx(cx), sy(cy), { size: 10, color: "#ffffff", align: "center", halo: false, weight: "700" });
     });
   }
 
@@ -653,6 +710,7 @@
     drawPaths();
     if (S.sel >= 0) drawSensorsInWorld(S.sel);
     drawMovingObstacles();
+    drawMovingPolygons();
     if (S.sel >= 0) drawDiagnostics(S.sel);
     drawRobots();
     drawScaleBar();
@@ -1011,7 +1069,8 @@
       `dt ${M.dt} s`,
       `${N} robot${N === 1 ? "" : "s"}`,
       `${sc.static_obstacles.length} static, ${sc.moving_obstacles.length} moving obstacles` +
-        (sc.polygon_obstacles.length ? `, ${sc.polygon_obstacles.length} polygon${sc.polygon_obstacles.length === 1 ? "" : "s"}` : ""),
+        (sc.polygon_obstacles.length ? `, ${sc.polygon_obstacles.length} polygon${sc.polygon_obstacles.length === 1 ? "" : "s"}` : "") +
+        ((sc.moving_polygons || []).length ? `, ${sc.moving_polygons.length} moving polygon${sc.moving_polygons.length === 1 ? "" : "s"}` : ""),
       `${fmtTime(tEnd)} s`,
     ];
     if (M.stride > 1) info.push(`decimated: 1 row in ${M.stride}`);
@@ -1030,6 +1089,7 @@
     legend.append(sep);
     const bodies = [["static", "static"], ["moving", "moving"], ["path", "obstacle path"]];
     if (sc.polygon_obstacles.length) bodies.push(["polygon", "polygon"]);
+    if ((sc.moving_polygons || []).length) bodies.push(["moving", "moving polygon"]);
     if (sc.walls.length) bodies.push(["wall", "wall"]);
     if (F.tracks) bodies.push(["track", "track (selected robot)"]);
     if (F.subgoal) bodies.push(["subgoal", "sub-goal (selected robot)"]);
