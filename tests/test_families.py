@@ -40,7 +40,16 @@ from fuzzynav.scenario import Scenario
 from fuzzynav.simulate import run
 
 ROOT = Path(__file__).resolve().parent.parent
-FAMILIES = ["circle", "corridor", "crossing", "moving", "polygons", "random", "random-walk"]
+FAMILIES = [
+    "circle",
+    "corridor",
+    "crossing",
+    "moving",
+    "moving-polygons",
+    "polygons",
+    "random",
+    "random-walk",
+]
 SEEDS = range(200)
 
 
@@ -95,6 +104,10 @@ def _check_promises(s: Scenario, family: str, seed: int) -> None:
             v = list(m.vertices)
             path = LineString([*v, v[0]])
             assert path.distance(Point(p)) >= rad + m.radius + SPARE - 1e-9
+        for mp in s.moving_polygons:  # the area it sweeps: its path widened by its reach
+            reach = max(Point(v).distance(Point(0, 0)) for v in mp.vertices)
+            path = LineString([*mp.path, mp.path[0]])
+            assert path.distance(Point(p)) >= rad + reach + SPARE - 1e-9
 
 
 @pytest.mark.parametrize("family", FAMILIES)
@@ -120,6 +133,8 @@ EXTREMES = [
     ("moving", {"m": 6}, 25),
     ("random-walk", {"m": 2}, 25),
     ("random-walk", {"m": 4}, 25),
+    ("moving-polygons", {"k": 1}, 25),
+    ("moving-polygons", {"k": 6}, 25),
     ("polygons", {"k": 3}, 25),
     ("polygons", {"k": 6}, 25),
     ("corridor", {"n": 2}, 25),
@@ -384,7 +399,8 @@ def test_smoke_run_starts_clear_and_reports_bodies_by_name(family: str):
     assert traj.clearance[0].min() >= SPARE - 1e-9
     names = {b.name: kind for kind, group in (("robot", s.robots),
              ("static", s.static_obstacles), ("moving", s.moving_obstacles),
-             ("polygon", s.polygon_obstacles), ("wall", s.walls)) for b in group}  # fmt: skip
+             ("polygon", s.polygon_obstacles), ("wall", s.walls),
+             ("moving-polygon", s.moving_polygons)) for b in group}  # fmt: skip
     for e in traj.events:
         if e.kind == "collision":
             assert names[e.other] == e.other_kind

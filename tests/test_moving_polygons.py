@@ -480,3 +480,53 @@ def test_the_replay_carries_the_polygon_at_every_row():
     # a scenario without moving polygons has no such field
     plain = decode_replay(replay_html(run(Scenario(name="p", robots=[robot(target=(20, 0))]))))
     assert plain.polygons is None
+
+
+# -- the family ----------------------------------------------------------------------------
+
+
+def test_the_moving_polygons_family_follows_its_parameters():
+    from fuzzynav.families import family_parameters, generate
+
+    p = family_parameters("moving-polygons")
+    for seed in range(20):
+        sc = generate("moving-polygons", seed, k=5)
+        assert len(sc.moving_polygons) == 5
+        follow = [mp for mp in sc.moving_polygons if mp.follows_path]
+        assert len(follow) == round(p["follow_fraction"] * 5)
+        for mp in sc.moving_polygons:
+            assert len(mp.vertices) in (4, 5, 6)  # box, cart, L
+            shape = Polygon(mp.vertices)
+            assert shape.is_valid
+            if len(mp.vertices) < 6:  # the box and the cart hold their body origin
+                assert shape.contains(Point(0, 0))
+            assert math.dist(*mp.path) >= p["path_min"]
+            assert all(p["speed_min"] <= s <= p["speed_max"] for s in mp.speeds)
+            if not mp.follows_path:
+                assert abs(mp.angular_speed) <= p["spin_max"]
+        assert all(0 <= c <= p["size"] for mp in sc.moving_polygons for v in mp.path for c in v)
+
+
+def test_a_moving_polygons_world_runs_with_the_continuous_configuration():
+    from fuzzynav.families import generate
+    from fuzzynav.io import load_config
+    from fuzzynav.simulate import run
+
+    cfg = load_config("continuous")
+    assert cfg.collisions.continuous  # and nothing else changed
+    others = {"collisions": Config().collisions, "name": "default", "description": ""}
+    assert cfg.model_copy(update=others) == Config()
+    sc = generate("moving-polygons", 3, n=3).model_copy(update={"time_limit": 20.0})
+    traj = run(sc, cfg, seed=0)
+    names = {mp.name for mp in sc.moving_polygons}
+    for e in traj.events:
+        if e.kind == "collision" and e.other_kind == "moving-polygon":
+            assert e.other in names
+    # every robot that did not collide stayed clear of every polygon at every logged row
+    for i, rb in enumerate(sc.robots):
+        if any(e.robot == rb.name and e.kind == "collision" for e in traj.events):
+            continue
+        for k in range(0, len(traj.t), 5):
+            here = Point(*traj.pose[k, i, :2])
+            for mp in sc.moving_polygons:
+                assert shapely_polygon(mp, float(traj.t[k])).distance(here) >= rb.radius - 1e-9

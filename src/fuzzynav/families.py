@@ -148,6 +148,8 @@ class Layout:
     moving : ``(radius, vertices, speeds)`` per moving obstacle (speeds x v_max)
     polygons : vertex lists of the polygon obstacles
     walls : ``(name, a, b)`` per wall
+    moving_polygons : fields of each moving polygon but its name (``vertices``, ``path``,
+        ``speeds``, ``heading``, ``angular_speed``: :class:`~fuzzynav.scenario.MovingPolygonSpec`)
     """
 
     robots: list[tuple[XY, XY]]
@@ -157,6 +159,7 @@ class Layout:
     moving: list[tuple[float, list[XY], list[float]]] = field(default_factory=list)
     polygons: list[list[XY]] = field(default_factory=list)
     walls: list[tuple[str, XY, XY]] = field(default_factory=list)
+    moving_polygons: list[dict[str, Any]] = field(default_factory=list)
 
 
 FamilyFunction = Callable[..., Layout]
@@ -366,6 +369,10 @@ def _scenario(fam: _Family, seed: int, values: dict[str, Any], layout: Layout) -
         ],
         "walls": [{"name": w, "a": a, "b": b} for w, a, b in layout.walls],
     }
+    if layout.moving_polygons:
+        data["moving_polygons"] = [
+            {"name": f"Q{i + 1}", **mp} for i, mp in enumerate(layout.moving_polygons)
+        ]
     try:
         return Scenario.model_validate(data)
     except ValidationError as exc:  # e.g. parameters that put a coordinate beyond 1e6
@@ -1005,6 +1012,113 @@ def _star_polygon(
     if concave and poly.convex_hull.area - poly.area < 0.1 * poly.convex_hull.area:
         return None
     return [(float(x), float(y)) for x, y in spec.vertices]
+
+
+def _shape(kind: str, a: float, b: float) -> list[XY]:
+    """Corners of a shape of the ``moving-polygons`` family in its body frame, for a
+    length ``a`` and a width ``b`` [units], the body origin at the middle: a box, a cart
+    (a box with a pointed nose towards +x) or an L."""
+    h, w = a / 2, b / 2
+    if kind == "box":
+        pts = [(-h, -w), (h, -w), (h, w), (-h, w)]
+    elif kind == "cart":
+        pts = [(-h, -w), (0.6 * h, -w), (h, 0.0), (0.6 * h, w), (-h, w)]
+    else:  # "L": the long arm along the bottom, the short one up the -x end, both t thick
+        t = max(w * 0.8, 0.5)
+        pts = [(-h, -w), (h, -w), (h, -w + t), (-h + t, -w + t), (-h + t, w), (-h, w)]
+    return [_qp(p) for p in pts]
+
+
+_SHAPES = ("box", "cart", "L")
+
+
+@register_family("moving-polygons")
+def moving_polygons(
+    streams: Streams,
+    *,
+    n: int = 4,
+    k: int = 3,
+    length_min: float = 6.0,
+    length_max: float = 14.0,
+    width_min: float = 3.0,
+    width_max: float = 6.0,
+    speed_min: float = 0.2,
+    speed_max: float = 0.6,
+    spin_max: float = 60.0,
+    follow_fraction: float = 0.34,
+    path_min: float = 30.0,
+    size: float = 100.0,
+    min_distance: float = 50.0,
+    robot_radius: float = _ROBOT_RADIUS,
+) -> Layout:
+    """Random start/target pairs and rigid polygons (boxes, carts, L-shapes) sweeping
+    through the area on back-and-forth paths, turning as they go.
+
+    Each of the ``k`` moving polygons is one of the three shapes (uniformly), of length
+    uniform in [``length_min``, ``length_max``] and width in [``width_min``,
+    ``width_max``]; it travels back and forth between two points of the box at least
+    ``path_min`` apart, at a speed uniform in [``speed_min``, ``speed_max``] x v_max
+    per leg. A fraction ``follow_fraction`` of them (rounded) keep their heading along
+    the path (``heading: path``, turning about at each end); the others spin at a rate
+    uniform in [-``spin_max``, ``spin_max``] deg/s from a random heading. No start or
+    target lies within ``robot_radius + SPARE`` of the area a polygon sweeps (its path
+    widened by its farthest corner). Meant to be run with continuous collision checking
+    (the built-in configuration ``continuous``).
+    """
+    check = _Check("moving-polygons")
+    _check_common(check, n=n, robot_radius=robot_radius, size=size)
+    check.at_least("k", k, 0)
+    check.positive("length_min", length_min)
+    check.ordered("length_min", length_min, "length_max", length_max)
+    check.positive("width_min", width_min)
+    check.ordered("width_min", width_min, "width_max", width_max)
+    check.positive("speed_min", speed_min)
+    check.ordered("speed_min", speed_min, "speed_max", speed_max)
+    check.at_least("spin_max", spin_max, 0.0)
+    check.between("follow_fraction", follow_fraction, 0.0, 1.0)
+    check.positive("path_min", path_min)
+    check.at_least("min_distance", min_distance, 0.0)
+    if path_min > size * math.sqrt(2):
+        raise check.fail(
+            "path_min", f"no two points of the box are {_show(path_min)} apart, got {size}"
+        )
+    r = robot_radius
+    pairs = _box_pairs(streams.robots, check, n, r, size, min_distance)
+    keep_clear = _endpoints(pairs)
+    n_follow = round(follow_fraction * k)
+    rng = streams.obstacles
+    out: list[dict[str, Any]] = []
+    for i in range(k):
+        for _ in range(ATTEMPTS):
+            kind = _SHAPES[int(rng.integers(len(_SHAPES)))]
+            a = _q(rng.uniform(length_min, length_max))
+            b = _q(min(rng.uniform(width_min, width_max), a))
+            verts = _shape(kind, a, b)
+            reach = max(fm.hypot(x, y) for x, y in verts)
+            path = [_qp(p) for p in rng.uniform(0.0, size, size=(2, 2))]
+            if math.dist(path[0], path[1]) < path_min:
+                continue
+            if not _path_clear(path, False, keep_clear, reach + r + SPARE):
+                continue
+            spec: dict[str, Any] = {
+                "vertices": verts,
+                "path": path,
+                "speeds": _speeds(rng, 2, speed_min, speed_max),
+            }
+            if i < n_follow:
+                spec["heading"] = "path"
+            else:
+                spec["heading"] = _q(rng.uniform(-180.0, 180.0))
+                spec["angular_speed"] = _q(rng.uniform(-spin_max, spin_max))
+            out.append(spec)
+            break
+        else:
+            raise check.fail(
+                "k",
+                f"could place only {i} of {k} moving polygons in {ATTEMPTS} attempts with "
+                "swept areas clear of every start and target (too crowded)",
+            )
+    return Layout(robots=pairs, robot_radius=r, arena=(size, size), moving_polygons=out)
 
 
 @register_family("corridor")
