@@ -530,3 +530,24 @@ def test_a_moving_polygons_world_runs_with_the_continuous_configuration():
             here = Point(*traj.pose[k, i, :2])
             for mp in sc.moving_polygons:
                 assert shapely_polygon(mp, float(traj.t[k])).distance(here) >= rb.radius - 1e-9
+
+
+def test_the_cli_checks_a_moving_polygon_file_in_one_line(tmp_path):
+    import subprocess
+    import sys
+
+    good = tmp_path / "mp.yaml"
+    good.write_text(dump_scenario(scenario_from_dict(with_movers({"angular_speed": 45}))))
+    bad = tmp_path / "bad.yaml"
+    bad.write_text(good.read_text().replace("heading: 0.0", "heading: path"))
+
+    def check(path):
+        cmd = [sys.executable, "-m", "fuzzynav.cli", "check", str(path)]
+        return subprocess.run(cmd, capture_output=True, text=True)
+
+    res = check(good)
+    assert res.returncode == 0 and "1 moving polygons" in res.stdout, res.stderr
+    res = check(bad)
+    assert res.returncode == 2 and "Traceback" not in res.stderr
+    (line,) = res.stderr.strip().splitlines()
+    assert "bad.yaml: moving_polygons[0].angular_speed: must be left out" in line

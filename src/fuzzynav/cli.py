@@ -382,7 +382,8 @@ def cmd_check(args: argparse.Namespace) -> int:
     rich_console().print(
         f"{args.scenario}: ok: {len(s.robots)} robots, {len(s.static_obstacles)} static, "
         f"{len(s.moving_obstacles)} moving and {len(s.polygon_obstacles)} polygon obstacles, "
-        f"{s.wall_kinds().count('wall')} walls",
+        f"{s.wall_kinds().count('wall')} walls"
+        + (f", {len(s.moving_polygons)} moving polygons" if s.moving_polygons else ""),
         soft_wrap=True,
     )
     return 0
@@ -537,7 +538,7 @@ def build_parser() -> argparse.ArgumentParser:
     r.add_argument(
         "--config",
         default="default",
-        help="built-in config (default, paper-literal, noisy, noisy-fix) or YAML path "
+        help="built-in config (default, paper-literal, noisy, noisy-fix, continuous) or YAML path "
         "(default: %(default)s)",
     )
     r.add_argument(

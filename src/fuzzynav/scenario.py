@@ -9,6 +9,11 @@ Polygon obstacles are static simple polygons (convex or not). The simulator
 senses and collides with them through their edges: :meth:`Scenario.all_walls`
 lists every edge as a :class:`WallSpec` named after its polygon, so the exact
 cone–segment sensing and the wall clearances apply to them unchanged.
+
+Moving polygons (:class:`MovingPolygonSpec`) are rigid simple polygons, given in their
+body frame, whose body origin travels a closed polyline (as a moving obstacle does) and
+which turn at a constant rate or along the path; :mod:`fuzzynav.polygon_motion` moves
+them and the simulator adds their edges tick by tick.
 """
 
 from __future__ import annotations
@@ -435,7 +440,8 @@ class Scenario(_Frozen):
 
     Besides each field's own checks, the layout is checked as a whole: names are
     unique; no robot starts overlapping a static obstacle, a polygon obstacle, a
-    wall, the starting position of a moving obstacle or another robot; no target
+    wall, the starting position of a moving obstacle, a moving polygon at t = 0 or
+    another robot; no target
     is unreachable because the robot's disk at the target would overlap a static
     obstacle, a polygon obstacle or a wall. A robot's disk overlaps a polygon when
     its centre is inside the polygon or closer than its radius to an edge. Robots
