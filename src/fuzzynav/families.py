@@ -227,8 +227,9 @@ def family_names() -> list[str]:
 
     Examples
     --------
-    >>> family_names()
-    ['circle', 'corridor', 'crossing', 'moving', 'polygons', 'random', 'random-walk']
+    >>> family_names()  # doctest: +NORMALIZE_WHITESPACE
+    ['circle', 'corridor', 'crossing', 'moving', 'moving-polygons', 'polygons', 'random',
+     'random-walk']
     """
     return sorted(_FAMILIES)
 

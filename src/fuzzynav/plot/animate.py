@@ -700,13 +700,13 @@ class Animator:
             self._polygon_motion = PolygonMotion.from_specs(
                 sc.moving_polygons, traj.config.robot.v_max
             )
-            for spec in sc.moving_polygons:
-                patch = PolygonPatch(np.zeros((len(spec.vertices), 2)), closed=True, zorder=3.6,
+            for mp in sc.moving_polygons:
+                patch = PolygonPatch(np.zeros((len(mp.vertices), 2)), closed=True, zorder=3.6,
                                      **MOVING_END)  # fmt: skip
                 ax.add_patch(patch)
                 art.polygons.append(patch)
                 art.polygon_labels.append(
-                    ax.text(0.0, 0.0, spec.name, ha="center", va="center", fontsize=8,
+                    ax.text(0.0, 0.0, mp.name, ha="center", va="center", fontsize=8,
                             color="0.1", zorder=3.8, path_effects=stroke)
                 )  # fmt: skip
         for i, spec in enumerate(sc.robots[:n]):
