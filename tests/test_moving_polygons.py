@@ -131,6 +131,20 @@ def test_world_vertices_match_shapely_at_random_times(spec, t):
     assert motion.poses(t)[0, :2] == pytest.approx([x, y], abs=1e-9)
 
 
+@settings(max_examples=40, deadline=None)
+@given(spec=moving_polygons(), t=st.floats(0.0, 200.0))
+def test_corner_velocities_are_the_derivative_of_the_corners(spec, t):
+    mp = MovingPolygonSpec(**spec)
+    motion = PolygonMotion.from_specs([mp], V_MAX)
+    o, h = motion.origins, 1e-5
+    tau = math.fmod(t, float(o.period[0]))
+    assume(np.abs(o.t_start[0][np.isfinite(o.durations[0])] - tau).min() > 10 * h)
+    assume(float(o.period[0]) - tau > 10 * h)
+    central = (shapely_polygon(mp, t + h), shapely_polygon(mp, t - h))
+    a, b = (np.asarray(c.exterior.coords)[:-1] for c in central)
+    assert motion.corner_velocities(t) == pytest.approx((a - b) / (2 * h), abs=1e-4)
+
+
 def test_heading_path_turns_at_the_ends_of_a_back_and_forth_path():
     mp = MovingPolygonSpec(
         name="M", vertices=[(-2, -1), (2, -1), (3, 0), (2, 1), (-2, 1)],

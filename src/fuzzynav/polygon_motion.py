@@ -142,6 +142,32 @@ class PolygonMotion:
         v = self.vertices(t)
         return [v[self.offsets[p] : self.offsets[p + 1]] for p in range(self.n_polygons)]
 
+    def velocities(self, t: float) -> FloatArray:
+        """Body velocities at time ``t`` [s] → (P, 3) [vx, vy units/s of the body origin;
+        omega rad/s, CCW positive; world frame]. At a waypoint, the velocity of the
+        segment that starts there; a ``heading: path`` polygon has omega 0 (its heading
+        jumps at the waypoints)."""
+        p = self.n_polygons
+        if p == 0:
+            return np.zeros((0, 3))
+        o = self.origins
+        seg = self._segments(t)
+        rows = np.arange(p)
+        v = (o.ends[rows, seg] - o.starts[rows, seg]) / o.durations[rows, seg][:, None]
+        omega = np.where(self.follows, 0.0, np.radians(self.rate))
+        return np.concatenate([v, omega[:, None]], axis=1)
+
+    def corner_velocities(self, t: float) -> FloatArray:
+        """(E, 2) velocity of every corner at time ``t`` [units/s, world frame]: the
+        origin's velocity plus ``omega x (corner - origin)``, in the order of :attr:`body`."""
+        if self.n_edges == 0:
+            return np.zeros((0, 2))
+        own = self.owner()
+        vel = self.velocities(t)[own]
+        rel = self.vertices(t) - self.poses(t)[own, :2]
+        w = vel[:, 2]
+        return np.stack([vel[:, 0] - w * rel[:, 1], vel[:, 1] + w * rel[:, 0]], axis=1)
+
     def speed_bounds(self) -> FloatArray:
         """(P,) an upper bound on the speed of any point of each polygon [units/s]:
         the fastest path segment plus ``|angular_speed|`` times the farthest corner's
