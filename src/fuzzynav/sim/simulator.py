@@ -35,6 +35,7 @@ from numpy.typing import ArrayLike, NDArray
 from fuzzynav.config import Config
 from fuzzynav.controllers.base import Decision, Observation, Truth
 from fuzzynav.kinematics import advance, body_center
+from fuzzynav.polygon_motion import inside_rings
 from fuzzynav.record import Event
 from fuzzynav.scenario import Scenario
 from fuzzynav.sensors import bind_reader
@@ -395,7 +396,9 @@ class Simulator:
             self._record(hits, here)
         if here.polygons is not None:
             centers = body_center(state.pose, cfg.robot.axle_offset)
-            inside = here.polygons.contains(centers, state.time)
+            w = self.layout.walls_a.shape[0]  # the tick's polygon edges follow the walls
+            edges = (here.walls_a[w:], here.walls_b[w:])
+            inside = inside_rings(centers, edges, here.polygons.offsets)
             # a polygon's first edge, in body order (disks, then the tick's walls)
             first = len(here.body_names) + self.layout.walls_a.shape[0]
             first = first + here.polygons.offsets[:-1]
