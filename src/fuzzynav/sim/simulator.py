@@ -42,7 +42,7 @@ from fuzzynav.sensors import bind_reader
 from fuzzynav.sim.events import detect_events
 from fuzzynav.sim.log import RunLog, plain_decision, run_size_problem
 from fuzzynav.sim.streams import encoder_errors, fix_streams, noise_streams, position_fix
-from fuzzynav.sim.sweep import swept_contacts
+from fuzzynav.sim.sweep import obstacle_speed_bound, swept_contacts
 from fuzzynav.world import Layout, WorldState
 
 if TYPE_CHECKING:
@@ -113,6 +113,9 @@ class Simulator:
         # moving obstacles depend on time only: all their positions at once
         times = np.array([round(j * cfg.dt, 9) for j in range(self.n_ticks + 1)])
         self._moving_at = self.layout.motion.positions_at(times)
+        self._obstacle_speed = (
+            obstacle_speed_bound(self.layout) if cfg.collisions.continuous else 0.0
+        )
         self._seed: int | None = None
 
     # -- the run's state ------------------------------------------------------------
@@ -392,6 +395,7 @@ class Simulator:
                 centers1,
                 self._clear,
                 ~state.collided,
+                self._obstacle_speed,
             )
             self._record(hits, here)
         if here.polygons is not None:

@@ -48,7 +48,7 @@ from numpy.typing import NDArray
 from fuzzynav.geometry import point_segment_distance
 from fuzzynav.world import Layout
 
-__all__ = ["MIN_STEPS", "swept_contacts"]
+__all__ = ["MIN_STEPS", "obstacle_speed_bound", "swept_contacts"]
 
 FloatArray = NDArray[np.float64]
 
@@ -66,6 +66,15 @@ def _max_disk_speed(layout: Layout) -> float:
     with np.errstate(invalid="ignore", divide="ignore"):
         speeds = np.where(np.isfinite(o.durations), lengths / o.durations, 0.0)
     return float(speeds.max(initial=0.0))
+
+
+def obstacle_speed_bound(layout: Layout) -> float:
+    """An upper bound on the speed of every point of every moving disk and moving polygon
+    of ``layout`` [units/s] (fixed for a run: compute it once)."""
+    out = _max_disk_speed(layout)
+    if layout.polygons is not None:
+        out = max(out, float(layout.polygons.speed_bounds().max(initial=0.0)))
+    return out
 
 
 def _jumps(layout: Layout, t0: float, t1: float) -> list[float]:
@@ -138,6 +147,7 @@ def swept_contacts(
     centers1: FloatArray,
     gap0: FloatArray,
     check: NDArray[np.bool_],
+    obstacle_speed: float | None = None,
 ) -> list[tuple[int, float, int]]:
     """The robots whose disk touches another body during the tick ``(t0, t1]``.
 
@@ -149,6 +159,8 @@ def swept_contacts(
         frame] (robots that do not move: the same)
     gap0 : (N,) each robot's clearance at ``t0`` [units]
     check : (N,) bool, the robots to check (those not collided at ``t0``)
+    obstacle_speed : :func:`obstacle_speed_bound` of ``layout`` [units/s] (default:
+        computed here)
 
     Returns
     -------
@@ -162,10 +174,10 @@ def swept_contacts(
         return []
     step = centers1 - centers0
     v = np.sqrt(step[:, 0] * step[:, 0] + step[:, 1] * step[:, 1]) / dt
-    others = [float(v.max(initial=0.0)), _max_disk_speed(layout)]
-    if layout.polygons is not None:
-        others.append(float(layout.polygons.speed_bounds().max(initial=0.0)))
-    bound = v + max(others)  # (N,) Lipschitz bound of each robot's gap [units/s]
+    if obstacle_speed is None:
+        obstacle_speed = obstacle_speed_bound(layout)
+    # (N,) Lipschitz bound of each robot's gap [units/s]
+    bound = v + max(float(v.max(initial=0.0)), obstacle_speed)
     todo = np.flatnonzero(check & (gap0 <= bound * dt))
     if todo.size == 0:
         return []
@@ -175,14 +187,17 @@ def swept_contacts(
     out: list[tuple[int, float, int]] = []
     for i in todo:
         lim = float(bound[i])
-        near = gaps(int(i), t0) <= lim * dt  # the only bodies that can be reached
+        g = gaps(int(i), t0)
+        near = g <= lim * dt  # the only bodies that can be reached
+        g[~near] = np.inf
         t = t0
         hit = None
         for stop in stops:
             while hit is None:
-                t = min(t, stop)
-                g = gaps(int(i), t)
-                g[~near] = np.inf
+                if t > t0:
+                    t = min(t, stop)
+                    g = gaps(int(i), t)
+                    g[~near] = np.inf
                 j = int(np.argmin(g))
                 if g[j] < 0.0 and t > t0:
                     hit = (int(i), t, j)
