@@ -99,9 +99,9 @@ def task_key(suite: str, family: str, params: dict[str, Any], seed: int, planner
 def config_hash(config: Config) -> str:
     """SHA-256 (hex) of the configuration's canonical YAML (:func:`fuzzynav.io.dump_config`).
 
-    ``sensors.position_fix`` is left out while it is at its defaults (off), so that a
-    configuration hashes as it did before the position fix existed and databases made
-    then still resume.
+    ``sensors.position_fix`` and ``collisions`` are left out while they are at their
+    defaults (off), so that a configuration hashes as it did before they existed and
+    databases made then still resume.
 
     A navigator field that names a controller file (``navigator.oa_flc: tuned/oa.yaml``,
     :data:`fuzzynav.config.SYSTEM_FIELDS`) is hashed by the file's contents, not by its
@@ -110,12 +110,14 @@ def config_hash(config: Config) -> str:
     its path (the run then fails with the loader's own error). Built-in names are hashed
     as names.
     """
-    from fuzzynav.config import SYSTEM_FIELDS, PositionFixParams, names_a_file
+    from fuzzynav.config import SYSTEM_FIELDS, CollisionParams, PositionFixParams, names_a_file
     from fuzzynav.io import dump_config
 
-    exclude = None
+    exclude: dict[str, Any] = {}
     if config.sensors.position_fix == PositionFixParams():
-        exclude = {"sensors": {"position_fix"}}
+        exclude["sensors"] = {"position_fix"}
+    if config.collisions == CollisionParams():
+        exclude["collisions"] = True
     files = {}
     for field in SYSTEM_FIELDS:
         value = getattr(config.navigator, field)
@@ -128,7 +130,7 @@ def config_hash(config: Config) -> str:
     if files:
         nav = config.navigator.model_copy(update=files)
         config = config.model_copy(update={"navigator": nav})
-    return hashlib.sha256(dump_config(config, exclude).encode("utf-8")).hexdigest()
+    return hashlib.sha256(dump_config(config, exclude or None).encode("utf-8")).hexdigest()
 
 
 # -- the YAML model ------------------------------------------------------------------------
