@@ -146,7 +146,15 @@ SPEC_TABLES = {
 
 
 def test_builtin_names() -> None:
-    assert builtin_systems() == ["oa_flc", "plus_heading", "plus_risk", "plus_speed", "to_flc"]
+    assert builtin_systems() == [
+        "oa_flc",
+        "oa_flc_tuned",
+        "plus_heading",
+        "plus_risk",
+        "plus_speed",
+        "to_flc",
+        "to_flc_tuned",
+    ]
 
 
 @pytest.mark.parametrize("name", ["oa_flc", "to_flc"])
@@ -418,3 +426,20 @@ def test_yaml_errors_name_the_problem(tmp_path: Path) -> None:
         load_system("oa_fcl")
     with pytest.raises(FileNotFoundError):
         load_system(tmp_path / "missing.yaml")
+
+
+@pytest.mark.parametrize(
+    "params, periodic, edge",
+    [
+        ((0.0, 5e-324, 1.0), False, "left"),  # a subnormal rise: its slope overflows
+        ((0.0, 0.5, 1.0 - 1e-14, 1.0), False, "right"),
+        ((-10.0, -10.0 + 1e-12, 10.0), True, "left"),
+    ],
+)
+def test_an_edge_too_narrow_to_be_sloped_is_refused(params, periodic, edge):
+    lo, hi = (-180.0, 180.0) if periodic else (0.0, 1.0)
+    with pytest.raises(ValueError, match=f"the {edge} edge is .* narrower than 1e-12"):
+        Variable("x", (lo, hi), (Term("T", params),), periodic=periodic)
+    # at the limit itself, and vertical edges where they are allowed, are fine
+    Variable("x", (0.0, 1.0), (Term("T", (0.0, 1e-12, 1.0)),))
+    Variable("x", (0.0, 1.0), (Term("T", (0.0, 0.0, 1.0)),))

@@ -93,8 +93,12 @@ def test_exported_terms_equal_fuzzynav_memberships(name: str):
             iec = np.interp(x, [p[0] for p in pts], [p[1] for p in pts])
             np.testing.assert_allclose(iec, mu[:, k], atol=1e-12, err_msg=f"{v.name}.{t.name}")
             if v.periodic and (t.vertices[0] < lo or t.vertices[3] > hi):
-                flat = " ".join(f"{a:g} {b:g}" for a, b in pts)
-                assert f"term: {t.name} Discrete {flat}" in fll
+                # the FLL writes the same outline as a Discrete term (numbers compared as
+                # numbers: a tuned system's breakpoints have many digits)
+                m = re.search(rf"term: {t.name} Discrete ([-+0-9.e ]+)", fll)
+                assert m is not None, f"{v.name}.{t.name} is not a Discrete term"
+                flat = [float(a) for a in m.group(1).split()]
+                assert flat == [float(c) for p in pts for c in p]
 
 
 def test_periodic_bk_mapping_and_what_is_lost():

@@ -49,6 +49,12 @@ _KINDS = {3: "triangle", 4: "trapezoid"}
 # -- terms ----------------------------------------------------------------------------------
 
 
+#: The narrowest edge (``b - a``, ``d - c``) a term may have, as a fraction of its
+#: variable's universe, unless it is vertical (width 0): a narrower edge's slope would
+#: overflow the exact inference's arithmetic (a term ``(0, 5e-324, 1)``).
+MIN_EDGE = 1e-12
+
+
 @dataclass(frozen=True)
 class Term:
     """One membership function: a triangle ``(a, b, c)`` or a trapezoid ``(a, b, c, d)``.
@@ -215,6 +221,13 @@ class Variable:
         lo, hi = self.universe
         a, b, c, d = t.vertices
         at = f"{where}, term {t.name!r} {t.params}"
+        for edge, width in (("left", b - a), ("right", d - c)):
+            if 0 < width < MIN_EDGE * (hi - lo):
+                raise ValueError(
+                    f"{at}: the {edge} edge is {width:.3g} wide, narrower than {MIN_EDGE:g} of "
+                    "the universe's width but not vertical; make it vertical (equal "
+                    "breakpoints) or wider (its slope would overflow the inference's arithmetic)"
+                )
         if self.periodic:
             if a == b or c == d:
                 raise ValueError(
