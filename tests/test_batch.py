@@ -128,7 +128,7 @@ def test_a_world_done_at_reset():
     assert batch[0].t.tolist() == [0.0]
 
 
-@pytest.mark.parametrize("name", ["goal", "apf", "vfh", "dwa", "fuzzy"])
+@pytest.mark.parametrize("name", ["goal", "apf", "vfh", "dwa", "fuzzy", "fuzzy-tuned"])
 def test_every_batchable_controller(name: str):
     assert is_batchable(name)
     scenarios = _mix(["random", "polygons", "circle"], 30, 1.5, 0.6)

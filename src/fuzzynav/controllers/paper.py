@@ -925,3 +925,17 @@ def _make_paper_navigator(config: Config) -> PaperNavigator:
 
     oa, to = (configured_system(config, field) for field in ("oa_flc", "to_flc"))
     return PaperNavigator(config, oa, to)
+
+
+#: The packaged systems of ``fuzzy-tuned``: the paper's rule tables with the membership
+#: functions that ``fuzzynav tune`` found (docs/tuning.md), by navigator field.
+TUNED_SYSTEMS = {"oa_flc": "oa_flc_tuned", "to_flc": "to_flc_tuned"}
+
+
+@register_controller("fuzzy-tuned", batchable=True)
+def _make_tuned_navigator(config: Config) -> PaperNavigator:
+    """The paper's navigator with the tuned membership functions (``oa_flc_tuned``,
+    ``to_flc_tuned``); the configuration's own ``navigator.oa_flc``/``to_flc`` are not
+    used (``fuzzy`` with ``--config`` naming files is the way to run other systems)."""
+    nav = config.navigator.model_copy(update=TUNED_SYSTEMS)
+    return _make_paper_navigator(config.model_copy(update={"navigator": nav}))
