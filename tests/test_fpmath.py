@@ -168,3 +168,22 @@ def test_sincos_gives_the_bits_of_sin_and_cos():
     for x in [*_ANGLES.tolist(), 0.0, -0.0, math.inf, math.nan, 2e6]:
         s, c = fm.sincos(x)
         assert np.array([s, c]).tobytes() == np.array([fm.sin(x), fm.cos(x)]).tobytes()
+
+
+def test_exp_is_below_one_ulp_and_its_ufunc_gives_its_bits():
+    rng = np.random.default_rng(7)
+    xs = np.concatenate(
+        [
+            rng.uniform(-708.0, 709.7, 3000),  # results in the normal range
+            rng.uniform(-2.0, 2.0, 3000),  # the reduction's three branches
+            rng.uniform(-1e-8, 1e-8, 200),
+            [0.0, -0.0, 0.34, 0.35, -0.35, 1.03, 1.04, -1.04, 709.78],
+        ]
+    )
+    worst = max(_ulps(fm.exp(float(x)), mpmath.exp(mpmath.mpf(float(x)))) for x in xs)
+    assert worst < 1.0, worst
+    got = fm.np_exp(xs)
+    assert got.tobytes() == np.array([fm.exp(float(x)) for x in xs]).tobytes()
+    assert fm.exp(0.0) == 1.0 and fm.exp(710.0) == math.inf and fm.exp(-746.0) == 0.0
+    assert math.isnan(fm.exp(math.nan)) and fm.exp(-math.inf) == 0.0
+    assert fm.exp(-740.0) == math.exp(-740.0)  # a subnormal result, rounded once

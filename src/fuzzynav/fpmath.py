@@ -33,19 +33,22 @@ preserved.``). No library on PyPI offers such functions callable from numba kern
 correctly rounded libm (CRlibm's 2016 bindings) is neither maintained nor callable from
 compiled code.
 
-Accuracy (tests/test_fpmath.py, against mpmath at 200 bits): ``sin``, ``cos`` and ``log``
-below 1 ulp, ``hypot`` and ``atan2`` below 2 ulp (measured: 0.70, 0.70, 0.69, 1.06 and
-1.18 ulp at most). ``sin`` and ``cos`` are defined for ``|x| <= 2**20 pi/2`` (about
-1.6e6 rad) and return NaN beyond, where a Cody--Waite reduction runs out of exact bits
-of pi (a Payne--Hanek reduction would be needed; the simulator never goes there:
-headings are wrapped to [-pi, pi) and scenario angles are bounded).
+Accuracy (tests/test_fpmath.py, against mpmath at 200 bits): ``sin``, ``cos``, ``log``
+and ``exp`` (fdlibm's e_exp.c, for the social force of :mod:`fuzzynav.crowd`; measured
+0.84 ulp at most) below 1 ulp, ``hypot`` and ``atan2`` below 2 ulp (measured: 0.70,
+0.70, 0.69, 1.06 and 1.18 ulp at most). ``sin`` and ``cos`` are defined for
+``|x| <= 2**20 pi/2`` (about 1.6e6 rad) and return NaN beyond, where a Cody--Waite
+reduction runs out of exact bits of pi (a Payne--Hanek reduction would be needed; the
+simulator never goes there: headings are wrapped to [-pi, pi) and scenario angles are
+bounded).
 
 Two forms of each function:
 
 - scalar functions compiled with numba (``sin``, ``cos``, ``atan2``, ``hypot``, ``log``,
-  ``asin``, ``acos``), to call from other numba kernels;
+  ``exp``, ``asin``, ``acos``), to call from other numba kernels;
 - numpy ufuncs built from the same code (``np_sin``, ``np_cos``, ``np_arctan2``,
-  ``np_hypot``, ``np_log``, ``np_arcsin``, ``np_arccos``), which broadcast like numpy's,
+  ``np_hypot``, ``np_log``, ``np_exp``, ``np_arcsin``, ``np_arccos``), which broadcast
+  like numpy's,
   for the numpy reference implementations and the baselines. Both give the same bits.
 
 :func:`standard_normal` draws Gaussian variates from a ``numpy.random.Generator``'s
@@ -68,12 +71,14 @@ __all__ = [
     "atan2",
     "box_muller",
     "cos",
+    "exp",
     "hypot",
     "log",
     "np_arccos",
     "np_arcsin",
     "np_arctan2",
     "np_cos",
+    "np_exp",
     "np_hypot",
     "np_log",
     "np_sin",
@@ -417,6 +422,58 @@ def log(x: float) -> float:  # pragma: no cover - compiled
     return k * _LN2_HI - ((hfsq - (s * (hfsq + r) + k * _LN2_LO)) - f)
 
 
+_EXP_HI = 7.09782712893383973096e02  # above: exp overflows
+_EXP_LO = -7.45133219101941108420e02  # below: exp underflows to 0
+_INVLN2 = 1.44269504088896338700e00
+_HALF_LN2 = 0.34657359027997264  # 0.5 ln 2
+_THREE_HALF_LN2 = 1.0397207708399179  # 1.5 ln 2
+_P1 = 1.66666666666666019037e-01
+_P2 = -2.77777777770155933842e-03
+_P3 = 6.61375632143793436117e-05
+_P4 = -1.65339022054652515390e-06
+_P5 = 4.13813679705723846039e-08
+
+
+@njit(**_JIT)
+def exp(x: float) -> float:  # pragma: no cover - compiled
+    """``e**x`` (fdlibm's e_exp.c: x = k ln2 + r, a Remez polynomial in r, then
+    ``ldexp``); inf above 709.78, 0 below -745.13, below 1 ulp."""
+    if x != x:
+        return x
+    if x > _EXP_HI:
+        return math.inf
+    if x < _EXP_LO:
+        return 0.0
+    ax = abs(x)
+    k = 0
+    hi = x
+    lo = 0.0
+    if ax > _HALF_LN2:
+        if ax < _THREE_HALF_LN2:
+            if x > 0.0:
+                hi = x - _LN2_HI
+                lo = _LN2_LO
+                k = 1
+            else:
+                hi = x + _LN2_HI
+                lo = -_LN2_LO
+                k = -1
+        else:
+            k = int(_INVLN2 * x + (0.5 if x > 0.0 else -0.5))
+            t = float(k)
+            hi = x - t * _LN2_HI  # exact: t * _LN2_HI has few bits
+            lo = t * _LN2_LO
+        x = hi - lo
+    elif ax < 3.725290298461914e-09:  # 2**-28: e**x = 1 + x to the last bit
+        return 1.0 + x
+    t = x * x
+    c = x - t * (_P1 + t * (_P2 + t * (_P3 + t * (_P4 + t * _P5))))
+    if k == 0:
+        return 1.0 - ((x * c) / (c - 2.0) - x)
+    y = 1.0 - ((lo - (x * c) / (2.0 - c)) - hi)
+    return math.ldexp(y, k)
+
+
 # -- numpy ufuncs of the same code ---------------------------------------------------------
 
 _UFUNC: dict[str, Any] = {"cache": True}
@@ -453,6 +510,12 @@ def _np_log(x):  # pragma: no cover - compiled
 
 
 @vectorize(["float64(float64)"], **_UFUNC)
+def _np_exp(x):  # pragma: no cover - compiled
+    """Ufunc of :func:`exp`."""
+    return exp(x)
+
+
+@vectorize(["float64(float64)"], **_UFUNC)
 def _np_arcsin(x):  # pragma: no cover - compiled
     """Ufunc of :func:`asin`."""
     return asin(x)
@@ -466,12 +529,22 @@ def _np_arccos(x):  # pragma: no cover - compiled
 
 #: The numba ufunc objects own the compiled loops; the names below are their plain numpy
 #: ufuncs, which skip numba's Python-level ``__call__`` (some 2 µs a call).
-_OWNERS = (_np_sin, _np_cos, _np_arctan2, _np_hypot, _np_log, _np_arcsin, _np_arccos)
+_OWNERS = (
+    _np_sin,
+    _np_cos,
+    _np_arctan2,
+    _np_hypot,
+    _np_log,
+    _np_exp,
+    _np_arcsin,
+    _np_arccos,
+)
 np_sin: np.ufunc = _np_sin.ufunc
 np_cos: np.ufunc = _np_cos.ufunc
 np_arctan2: np.ufunc = _np_arctan2.ufunc
 np_hypot: np.ufunc = _np_hypot.ufunc
 np_log: np.ufunc = _np_log.ufunc
+np_exp: np.ufunc = _np_exp.ufunc
 np_arcsin: np.ufunc = _np_arcsin.ufunc
 np_arccos: np.ufunc = _np_arccos.ufunc
 
