@@ -114,6 +114,7 @@ api_modules = [
     "fuzzynav.controllers.orca",
     "fuzzynav.controllers.paper",
     "fuzzynav.controllers.plus",
+    "fuzzynav.crowd",
     "fuzzynav.envs",
     "fuzzynav.envs.core",
     "fuzzynav.envs.parallel",

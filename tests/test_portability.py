@@ -157,6 +157,7 @@ _SIM_PATH = [
     "sensors.py",
     "kinematics.py",
     "motion.py",
+    "crowd.py",
     "world.py",
     "simulate.py",
     "sim",

@@ -40,13 +40,15 @@ def log_digest(traj: Trajectory) -> str:
 
     A controller's diagnostics (``traj.extras``, ``traj.snapshots``) are hashed after
     them, and only when there are any, so a log without diagnostics has the digest it
-    had before they existed.
+    had before they existed; so are the pedestrians' positions (``traj.pedestrians``).
     """
     h = hashlib.sha256()
     arrays = [(field, getattr(traj, field)) for field in ARRAY_FIELDS]
     for field, a in arrays:
         _update(h, field, a)
     h.update(repr(traj.events).encode())
+    if traj.pedestrian_names:  # only then: a log without pedestrians keeps its digest
+        _update(h, "pedestrians", traj.pedestrians)
     for name in sorted(traj.extras):
         _update(h, f"extras/{name}", traj.extras[name])
     for name in sorted(traj.snapshots):

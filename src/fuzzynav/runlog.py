@@ -3,7 +3,8 @@
 Layout of a run directory::
 
     log.parquet        one row per (tick, robot): poses, wheels, readings, R, Phi, branch, ...
-    obstacles.parquet  one row per (tick, moving obstacle): centre
+    obstacles.parquet  one row per (tick, moving obstacle or pedestrian): centre (a
+                       pedestrian's is NaN while it is absent)
     snapshots.parquet  only when the controller gave snapshots (``Decision.snapshot``): one
                        row per (name, snapshot, robot): its time and its array's bytes
     metrics.json       per-robot outcomes and metrics (SPEC §10), the controller, the events
@@ -159,16 +160,18 @@ def _read_snapshots(table: pa.Table, n: int) -> dict[str, SnapshotSeries]:
 
 
 def _obstacle_table(traj: Trajectory) -> pa.Table:
-    t_rows, m = traj.obstacles.shape[:2]
-    names = traj.obstacle_names
+    # per row: the moving obstacles, then the pedestrians (NaN while absent)
+    centres = np.concatenate([traj.obstacles, traj.pedestrians], axis=1)
+    t_rows, m = centres.shape[:2]
+    names = traj.obstacle_names + traj.pedestrian_names
     idx = np.tile(np.arange(m, dtype=np.int32), t_rows)
     return pa.table(
         {
             "tick": np.repeat(np.arange(t_rows, dtype=np.int32), m),
             "t": np.repeat(traj.t, m),
             "obstacle": pa.DictionaryArray.from_arrays(idx, pa.array(names, type=pa.string())),
-            "x": traj.obstacles[:, :, 0].reshape(-1),
-            "y": traj.obstacles[:, :, 1].reshape(-1),
+            "x": centres[:, :, 0].reshape(-1),
+            "y": centres[:, :, 1].reshape(-1),
         }
     )
 
@@ -571,9 +574,11 @@ def load_run(run_dir: Path) -> Trajectory:
         return np.array([lookup[v] for v in labels], dtype=np.int8).reshape(t_rows, n)
 
     m = len(scenario.moving_obstacles)
-    obstacles = np.stack(
-        [obst.column("x").to_numpy(), obst.column("y").to_numpy()], axis=-1
-    ).reshape(t_rows, m, 2)
+    p = len(scenario.pedestrians)
+    centres = np.stack([obst.column("x").to_numpy(), obst.column("y").to_numpy()], axis=-1).reshape(
+        t_rows, m + p, 2
+    )
+    obstacles = centres[:, :m].copy()
     seed = int((table.schema.metadata or {}).get(b"fuzzynav.seed", b"0"))
     controller = decoded(log_meta, _CONTROLLER) or str(metrics.get("controller", "fuzzy"))
     return Trajectory(
@@ -601,4 +606,6 @@ def load_run(run_dir: Path) -> Trajectory:
         controller=controller,
         extras=extras,
         snapshots=snapshots,
+        pedestrians=centres[:, m:].copy(),
+        pedestrian_names=tuple(q.name for q in scenario.pedestrians),
     )

@@ -5,6 +5,10 @@ or in Python); after that nothing reads raw dicts. All positions are in the
 world frame (x right, y up) in *units*; headings are in degrees,
 counter-clockwise from +x.
 
+Pedestrians (:class:`PedestrianSpec`) are disks with their own goals, moved by the
+social-force model of :mod:`fuzzynav.crowd` with the parameters of
+:class:`SocialForceSpec` (``Scenario.social_force``).
+
 Polygon obstacles are static simple polygons (convex or not). The simulator
 senses and collides with them through their edges: :meth:`Scenario.all_walls`
 lists every edge as a :class:`WallSpec` named after its polygon, so the exact
@@ -38,10 +42,12 @@ __all__ = [
     "Count",
     "MovingObstacleSpec",
     "Number",
+    "PedestrianSpec",
     "Point",
     "PolygonObstacleSpec",
     "RobotSpec",
     "Scenario",
+    "SocialForceSpec",
     "StaticObstacleSpec",
     "WallSpec",
     "point_segment_distance",
@@ -185,6 +191,118 @@ class MovingObstacleSpec(_Frozen):
         return list(self.speeds)
 
 
+def _one_or_more_points(value: Any) -> Any:
+    # ``goal: [x, y]`` is one goal; ``goal: [[x, y], ...]`` a list of them
+    if isinstance(value, list | tuple) and len(value) == 2:
+        if all(isinstance(v, int | float) and not isinstance(v, bool) for v in value):
+            return [value]
+    return value
+
+
+class PedestrianSpec(_Frozen):
+    """A reactive pedestrian: a disk walking from ``start`` to its goal(s), moved by
+    the social-force model (:mod:`fuzzynav.crowd`, ``docs/scenarios.md``).
+
+    ``goal`` is one point ``[x, y]`` or a list of points visited in order; a goal is
+    reached when the pedestrian's centre is within its ``radius`` of it. After the last
+    goal, a pedestrian with ``respawn: true`` is replaced by a new one at ``start``
+    (at rest, heading for the first goal again) as soon as no robot and no other
+    pedestrian lies within twice its radius of ``start``; without respawn it leaves
+    the world (it is no longer sensed, collided with or logged: NaN positions).
+
+    Examples
+    --------
+    >>> p = PedestrianSpec(name="P1", start=(0, 0), goal=(50, 0), preferred_speed=2)
+    >>> p.goal, p.max_speed_or_default
+    ([(50.0, 0.0)], 2.6)
+    """
+
+    name: Name
+    start: Point = Field(description="initial centre [units, world frame]")
+    goal: Annotated[list[Point], BeforeValidator(_one_or_more_points)] = Field(
+        min_length=1, description="goal [x, y], or a list of goals visited in order [units]"
+    )
+    radius: Radius = Field(4.0, description="body radius [units]")
+    preferred_speed: Annotated[Number, Field(gt=0)] = Field(
+        2.0, description="desired walking speed v0 [units/s]"
+    )
+    max_speed: Annotated[Number, Field(gt=0)] | None = Field(
+        None,
+        description="speed limit [units/s]; default 1.3 x preferred_speed (Helbing & Molnar 1995)",
+    )
+    sees_robots: bool = Field(
+        True, description="false: blind to the robots (still avoids pedestrians and obstacles)"
+    )
+    respawn: bool = Field(False, description="true: replaced at start after the last goal")
+
+    @property
+    def max_speed_or_default(self) -> float:
+        """The speed limit [units/s]: ``max_speed``, or 1.3 x ``preferred_speed``."""
+        if self.max_speed is not None:
+            return self.max_speed
+        return 1.3 * self.preferred_speed
+
+    @model_validator(mode="after")
+    def _check_legs(self) -> PedestrianSpec:
+        if self.max_speed is not None and self.max_speed < self.preferred_speed:
+            raise FieldError(
+                "max_speed",
+                f"{_num(self.max_speed)} is below preferred_speed {_num(self.preferred_speed)}",
+            )
+        points = [self.start, *self.goal]
+        for k in range(len(self.goal)):
+            if math.dist(points[k], points[k + 1]) <= self.radius:
+                where = "start" if k == 0 else f"goal[{k - 1}]"
+                raise FieldError(
+                    f"goal[{k}]" if len(self.goal) > 1 else "goal",
+                    f"within the radius {_num(self.radius)} of {where} {list(points[k])}: "
+                    "reached as soon as it is set",
+                )
+        return self
+
+
+class SocialForceSpec(_Frozen):
+    """Parameters of the social-force model of the pedestrians (:mod:`fuzzynav.crowd`).
+
+    The values are those of Helbing, Farkas & Vicsek (2000), "Simulating dynamical
+    features of escape panic", Nature 407:487-490 (the circular specification, with its
+    body and sliding-friction forces), in SI units; the model converts lengths with
+    ``metres_per_unit``. ``tau`` is also Helbing & Molnar's (1995) relaxation time.
+    ``anisotropy`` is the weight lambda of interactions from behind,
+    ``w = lambda + (1 - lambda)(1 + cos phi)/2`` (Helbing et al. 2005); 1 (the
+    default) is the 2000 paper's isotropic model.
+    """
+
+    metres_per_unit: Annotated[Number, Field(gt=0)] = Field(
+        0.075,
+        description="length of a unit [m]: a pedestrian of radius 0.3 m (the 2000 paper's "
+        "0.25-0.35 m) is 4 units, the size of a default robot",
+    )
+    mass: Annotated[Number, Field(gt=0)] = Field(80.0, description="m [kg]")
+    tau: Annotated[Number, Field(gt=0)] = Field(0.5, description="relaxation time [s]")
+    A: Annotated[Number, Field(ge=0)] = Field(2000.0, description="agent repulsion [N]")
+    B: Annotated[Number, Field(gt=0)] = Field(0.08, description="agent repulsion range [m]")
+    A_wall: Annotated[Number, Field(ge=0)] = Field(
+        2000.0, description="wall and obstacle repulsion [N]"
+    )
+    B_wall: Annotated[Number, Field(gt=0)] = Field(
+        0.08, description="wall and obstacle repulsion range [m]"
+    )
+    k: Annotated[Number, Field(ge=0)] = Field(1.2e5, description="body force [kg/s^2]")
+    kappa: Annotated[Number, Field(ge=0)] = Field(2.4e5, description="sliding friction [kg/(m s)]")
+    anisotropy: Annotated[Number, Field(ge=0, le=1)] = Field(
+        1.0, description="lambda: weight of interactions from behind (1: isotropic)"
+    )
+    substeps: Annotated[Count, Field(ge=1, le=1000)] = Field(
+        10, description="integration steps per tick (10: 0.01 s at the default dt)"
+    )
+    cutoff: Annotated[Number, Field(gt=0)] = Field(
+        20.0,
+        description="interactions whose exponential factor is below exp(-cutoff) are "
+        "skipped (surface gaps beyond cutoff x B)",
+    )
+
+
 class WallSpec(_Frozen):
     """A wall: a line segment from ``a`` to ``b`` (zero thickness)."""
 
@@ -326,6 +444,8 @@ class Scenario(_Frozen):
     moving_obstacles: list[MovingObstacleSpec] = []
     walls: list[WallSpec] = []
     polygon_obstacles: list[PolygonObstacleSpec] = []
+    pedestrians: list[PedestrianSpec] = []
+    social_force: SocialForceSpec = SocialForceSpec()
 
     def all_walls(self) -> list[WallSpec]:
         """Every segment the simulator senses and collides with, in this order: the
@@ -362,7 +482,14 @@ class Scenario(_Frozen):
 
     def _named_bodies(self) -> Iterator[tuple[str, str]]:
         """``(field path, name)`` of every named body, in document order."""
-        groups = ("robots", "static_obstacles", "moving_obstacles", "walls", "polygon_obstacles")
+        groups = (
+            "robots",
+            "static_obstacles",
+            "moving_obstacles",
+            "walls",
+            "polygon_obstacles",
+            "pedestrians",
+        )
         for group in groups:
             for i, body in enumerate(getattr(self, group)):
                 if body.name:
@@ -470,7 +597,83 @@ class Scenario(_Frozen):
                         f"obstacle '{poly.name}' (distance {_num(d)} to its boundary < radius "
                         f"{_num(r)})",
                     )
+        self._check_pedestrians(walls)
         return self
+
+    def _check_pedestrians(self, walls: list[tuple[str, WallSpec]]) -> None:
+        """No pedestrian starts overlapping a body (robot, obstacle, wall, polygon, an
+        earlier pedestrian); no goal is unreachable (the disk at the goal overlapping a
+        static obstacle, a wall or a polygon)."""
+        polys = self.polygon_obstacles
+        peds = self.pedestrians
+        for i, ped in enumerate(peds):
+            r = ped.radius
+            checks = [("start", ped.start, True)]
+            checks += [
+                (f"goal[{g}]" if len(ped.goal) > 1 else "goal", p, False)
+                for g, p in enumerate(ped.goal)
+            ]
+            for field, p, is_start in checks:
+                where = f"pedestrians[{i}].{field}"
+                what = (
+                    f"pedestrian '{ped.name}' starts overlapping"
+                    if is_start
+                    else f"unreachable: pedestrian '{ped.name}' at {field} would overlap"
+                )
+                for obs in self.static_obstacles:
+                    d = math.dist(p, obs.center)
+                    if d < r + obs.radius:
+                        raise FieldError(
+                            where,
+                            f"{what} static obstacle '{obs.name}' (centres {_num(d)} apart, "
+                            f"radii sum to {_num(r + obs.radius)})",
+                        )
+                for wall_path, wall in walls:
+                    d = _wall_distance(p, wall)
+                    if d < r:
+                        raise FieldError(
+                            where,
+                            f"{what} wall {_wall_label(wall, wall_path)} (distance "
+                            f"{_num(d)} < radius {_num(r)})",
+                        )
+                for poly in polys:
+                    inside, d = _polygon_gaps([p], poly)[0]
+                    if inside or d < r:
+                        raise FieldError(
+                            where,
+                            f"{what} polygon obstacle '{poly.name}' "
+                            + (
+                                "(inside it)"
+                                if inside
+                                else f"(distance {_num(d)} < radius {_num(r)})"
+                            ),
+                        )
+                if not is_start:
+                    continue
+                for mob in self.moving_obstacles:
+                    d = math.dist(p, mob.vertices[0])
+                    if d < r + mob.radius:
+                        raise FieldError(
+                            where,
+                            f"{what} moving obstacle '{mob.name}' at its first vertex "
+                            f"(centres {_num(d)} apart, radii sum to {_num(r + mob.radius)})",
+                        )
+                for j, robot in enumerate(self.robots):
+                    d = math.dist(p, robot.start)
+                    if d < r + robot.radius:
+                        raise FieldError(
+                            where,
+                            f"{what} robot '{robot.name}' (robots[{j}]; centres {_num(d)} "
+                            f"apart, radii sum to {_num(r + robot.radius)})",
+                        )
+                for j, other in enumerate(peds[:i]):
+                    d = math.dist(p, other.start)
+                    if d < r + other.radius:
+                        raise FieldError(
+                            where,
+                            f"{what} pedestrian '{other.name}' (pedestrians[{j}]; centres "
+                            f"{_num(d)} apart, radii sum to {_num(r + other.radius)})",
+                        )
 
 
 def point_segment_distance(

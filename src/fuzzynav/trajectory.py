@@ -104,6 +104,10 @@ class Trajectory:
         :class:`SnapshotSeries` ``(t (S,), values (S, N, ...))``, every snapshot given
         (at every tick, logged or not; none in an outcomes-only log, ``log_every = 0``).
         Empty for a controller that gives none
+    pedestrians : (T, P, 2) pedestrian centres [units, world frame], NaN while a
+        pedestrian is absent (gone, or waiting to respawn); (T, 0, 2) without
+        pedestrians (the default)
+    pedestrian_names : (P,) their names, in scenario order
     """
 
     scenario: Scenario
@@ -131,8 +135,19 @@ class Trajectory:
     controller_seconds: float = field(default=float("nan"), compare=False)
     extras: dict[str, NDArray[Any]] = field(default_factory=dict)
     snapshots: dict[str, SnapshotSeries] = field(default_factory=dict)
+    pedestrians: NDArray[np.float64] = field(default_factory=lambda: np.zeros((0, 0, 2)))
+    pedestrian_names: tuple[str, ...] = ()
 
     __hash__ = None  # type: ignore[assignment]
+
+    def __post_init__(self) -> None:
+        if self.pedestrians.shape[:2] != (self.t.shape[0], len(self.pedestrian_names)):
+            if self.pedestrians.size or self.pedestrian_names:
+                raise ValueError(
+                    f"pedestrians must have shape ({self.t.shape[0]}, "
+                    f"{len(self.pedestrian_names)}, 2), got {self.pedestrians.shape}"
+                )
+            object.__setattr__(self, "pedestrians", np.zeros((self.t.shape[0], 0, 2)))
 
     def __eq__(self, other: object) -> bool:
         if other is self:
@@ -145,10 +160,12 @@ class Trajectory:
             or self.seed != other.seed
             or self.robot_names != other.robot_names
             or self.obstacle_names != other.obstacle_names
+            or self.pedestrian_names != other.pedestrian_names
             or self.events != other.events
         ):
             return False
         pairs = [(getattr(self, name), getattr(other, name)) for name in ARRAY_FIELDS]
+        pairs.append((self.pedestrians, other.pedestrians))
         if self.extras.keys() != other.extras.keys():
             return False
         pairs += [(a, other.extras[key]) for key, a in self.extras.items()]

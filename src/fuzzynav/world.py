@@ -1,7 +1,8 @@
 """The mutable state of a world, and the pure checks made on it each tick.
 
-Bodies are disks (robots, static and moving obstacles) and wall segments. In
-every body array the order is: robots, static obstacles, moving obstacles.
+Bodies are disks (robots, static and moving obstacles, pedestrians) and wall segments.
+In every body array the order is: robots, static obstacles, moving obstacles, then the
+pedestrians present at that tick (in scenario order; :mod:`fuzzynav.crowd`).
 """
 
 from __future__ import annotations
@@ -11,6 +12,7 @@ from dataclasses import dataclass
 import numpy as np
 from numpy.typing import NDArray
 
+from fuzzynav.crowd import CrowdModel, CrowdState
 from fuzzynav.geometry import point_segment_distance
 from fuzzynav.motion import PolylineMotion
 from fuzzynav.scenario import Scenario
@@ -35,6 +37,8 @@ class Layout:
     wall_names, wall_kinds : (W,) name and kind of every wall segment, in the order
         of ``Scenario.all_walls()``: kind "wall" for walls and arena sides, "polygon"
         for the edges of polygon obstacles (named after their polygon)
+    crowd : the pedestrians' model (P = 0 without pedestrians); their bodies, of kind
+        "pedestrian", follow the N + S + M disks when present
     """
 
     robot_radius: FloatArray
@@ -49,6 +53,7 @@ class Layout:
     wall_names: tuple[str, ...]
     wall_kinds: tuple[str, ...]
     motion: PolylineMotion
+    crowd: CrowdModel
 
     @classmethod
     def from_scenario(cls, scenario: Scenario, v_max: float) -> Layout:
@@ -73,6 +78,7 @@ class Layout:
             wall_names=tuple(w.name or f"wall{i}" for i, w in enumerate(walls)),
             wall_kinds=tuple(scenario.wall_kinds()),
             motion=PolylineMotion.from_specs(mov, v_max),
+            crowd=CrowdModel.from_scenario(scenario),
         )
 
     @property
@@ -92,6 +98,7 @@ class WorldState:
     wheels : (N, 2) wheel speeds applied over the last period [units/s]
     moving : (M, 2) moving-obstacle centres [units, world frame]
     arrived, collided : (N,) bool; a robot that is either has stopped for good
+    crowd : the pedestrians (None without pedestrians)
     """
 
     time: float
@@ -101,6 +108,7 @@ class WorldState:
     moving: FloatArray
     arrived: NDArray[np.bool_]
     collided: NDArray[np.bool_]
+    crowd: CrowdState | None = None
 
     @property
     def active(self) -> NDArray[np.bool_]:

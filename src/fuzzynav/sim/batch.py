@@ -216,8 +216,9 @@ class BatchSimulator:
     Raises
     ------
     ValueError
-        ``log_every < 0``, or a world too large for memory (the message names it and
-        starts with ``scenarios[w]: time_limit:``).
+        ``log_every < 0``, a world too large for memory (the message names it and
+        starts with ``scenarios[w]: time_limit:``), or a world with pedestrians
+        (``scenarios[w]: pedestrians:``; :class:`~fuzzynav.sim.Simulator` runs those).
 
     Notes
     -----
@@ -242,6 +243,12 @@ class BatchSimulator:
         self.dt = cfg.dt
         self.log_every = log_every
         for w, sc in enumerate(self.scenarios):
+            if sc.pedestrians:
+                raise ValueError(
+                    f"scenarios[{w}]: pedestrians: a batch does not step pedestrians "
+                    "(their social force depends on the world's state); run this world "
+                    "alone (fuzzynav.simulate.run or sim.Simulator)"
+                )
             problem = run_size_problem(sc, cfg, log_every)
             if problem is not None:
                 raise ValueError(f"scenarios[{w}]: time_limit: {problem}")
@@ -794,6 +801,7 @@ class BatchSimulator:
             controller_seconds=share,
             extras=extras,
             snapshots=snapshots,
+            pedestrian_names=(),  # a batch has no pedestrians (refused in __init__)
             **arrays,
         )
 

@@ -19,7 +19,8 @@ def detect_events(
 ) -> tuple[FloatArray, FloatArray, FloatArray, FloatArray]:
     """Record new collisions and arrivals at the current state (mutates ``state``).
 
-    A robot whose body overlaps another body (gap < 0) collides with the nearest one; an
+    A robot whose body overlaps another body (gap < 0; the pedestrians present count,
+    kind ``"pedestrian"``) collides with the nearest one; an
     active robot whose axle centre is within ``navigator.goal_tolerance`` of its target
     arrives. Each appends an :class:`~fuzzynav.record.Event` at ``state.time`` [s] and
     sets ``state.collided`` / ``state.arrived``.
@@ -31,14 +32,24 @@ def detect_events(
     clearance : (N,) surface distance to the nearest other body [units] at this state,
         which the next tick senses and logs
     """
+    moving_c, moving_r = state.moving, layout.moving_radii
+    names = layout.body_names
+    kinds = layout.body_kinds
+    crowd = state.crowd
+    if crowd is not None:  # the pedestrians present are disks after the moving obstacles
+        here = np.flatnonzero(crowd.present)
+        moving_c = np.concatenate([moving_c, crowd.position[here]])
+        moving_r = np.concatenate([moving_r, layout.crowd.radius[here]])
+        names = names + tuple(layout.crowd.names[i] for i in here)
+        kinds = kinds + ("pedestrian",) * here.shape[0]
     centers, disk_c, disk_r, gap, nearest, dist, pending = check_bodies(
         state.pose,
         config.robot.axle_offset,
         layout.robot_radius,
         layout.static_centers,
         layout.static_radii,
-        state.moving,
-        layout.moving_radii,
+        moving_c,
+        moving_r,
         layout.walls_a,
         layout.walls_b,
         layout.target,
@@ -48,8 +59,8 @@ def detect_events(
     )
     if not pending:
         return centers, disk_c, disk_r, gap
-    names = layout.body_names + layout.wall_names
-    kinds = layout.body_kinds + layout.wall_kinds
+    names = names + layout.wall_names
+    kinds = kinds + layout.wall_kinds
     for i in np.flatnonzero((gap < 0) & ~state.collided):
         j = int(nearest[i])
         events.append(Event(state.time, scenario.robots[i].name, "collision", names[j], kinds[j]))

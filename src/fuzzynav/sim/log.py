@@ -129,12 +129,22 @@ class RunLog:
         ``0`` the first and the final tick only
     """
 
-    def __init__(self, n_robots: int, n_obstacles: int, n_ticks: int, log_every: int) -> None:
+    def __init__(
+        self,
+        n_robots: int,
+        n_obstacles: int,
+        n_ticks: int,
+        log_every: int,
+        *,
+        n_pedestrians: int = 0,
+    ) -> None:
         n, m = n_robots, n_obstacles
         rows = log_rows(n_ticks, log_every)
         self.log_every = log_every
         self.n_ticks = n_ticks
         self.arrays = new_log_arrays(rows, n, m)
+        #: (rows, P, 2) pedestrian centres [units, world frame]; NaN while absent
+        self.pedestrians = np.full((rows, n_pedestrians, 2), np.nan)
         self.ticks: list[int] = []  # tick index of each logged row
         self.diagnostics = Diagnostics(n, rows, keep_snapshots=log_every > 0)
 
@@ -155,6 +165,8 @@ class RunLog:
         log["readings"][row] = readings
         log["obstacles"][row] = state.moving
         log["clearance"][row] = clearance
+        if state.crowd is not None:
+            self.pedestrians[row] = state.crowd.position
 
     def ended(self, row: int, state: WorldState, layout: Layout) -> None:
         """Write the final row's outcome codes and odometry distance to target [radii]."""
@@ -223,6 +235,8 @@ class RunLog:
             controller_seconds=controller_seconds,
             extras=self.diagnostics.extras(used),
             snapshots=self.diagnostics.snapshots(),
+            pedestrians=self.pedestrians[:used].copy(),
+            pedestrian_names=tuple(p.name for p in scenario.pedestrians),
             **arrays,
         )
 

@@ -8,8 +8,12 @@ Each tick of ``dt`` (SPEC §7), for all robots at once:
    into wheel commands (a controller's ``step``, a policy, a bridge);
 3. **move**: the wheel limits (speed, acceleration) give the applied wheel speeds, the
    true pose moves along the exact arc, odometry integrates the encoders;
-4. **world**: moving obstacles move (they depend on time only);
-5. **events**: collisions and arrivals are checked on the new state.
+4. **world**: moving obstacles move (they depend on time only); pedestrians
+   (:mod:`fuzzynav.crowd`) take their step of the social-force model, computed from the
+   state at the start of the tick (robots, obstacles and pedestrians of tick k: the state
+   the robots decided on), so both sides react to the same instant;
+5. **events**: collisions and arrivals are checked on the new state (pedestrians at
+   tick k + 1 are sensed and collided with there).
 
 :meth:`Simulator.step` does 3-5 and then 1 of the next tick, so that after
 :meth:`~Simulator.reset` and after every step the next observation is ready in
@@ -32,6 +36,7 @@ from numpy.typing import ArrayLike, NDArray
 
 from fuzzynav.config import Config
 from fuzzynav.controllers.base import Decision, Observation, Truth
+from fuzzynav.crowd import CrowdState
 from fuzzynav.kinematics import advance
 from fuzzynav.record import Event
 from fuzzynav.scenario import Scenario
@@ -224,8 +229,15 @@ class Simulator:
             moving=self._moving_at[0],
             arrived=np.zeros(n, dtype=bool),
             collided=np.zeros(n, dtype=bool),
+            crowd=layout.crowd.initial_state() if layout.crowd.n else None,
         )
-        self._log = RunLog(n, self.state.moving.shape[0], self.n_ticks, self.log_every)
+        self._log = RunLog(
+            n,
+            self.state.moving.shape[0],
+            self.n_ticks,
+            self.log_every,
+            n_pedestrians=layout.crowd.n,
+        )
         self._events: list[Event] = []
         self._tick = 0
         self._read = bind_reader(
@@ -286,6 +298,8 @@ class Simulator:
         err = _NO_ERROR
         if rob.encoder_noise > 0:
             err = encoder_errors(self._encoder_rngs)
+        if state.crowd is not None:  # from the state of tick k, before anything moves
+            self._step_crowd(state.crowd)
         state.pose, state.odom, wheels, command = advance(
             state.pose,
             state.odom,
@@ -401,19 +415,42 @@ class Simulator:
             fix=fix,
         )
 
+    def _step_crowd(self, crowd: CrowdState) -> None:
+        """The pedestrians' tick: they see the robots' bodies (velocities over the last
+        tick), the obstacle disks and every wall, all at tick k."""
+        layout, state = self.layout, self.state
+        layout.crowd.step(
+            crowd,
+            self.dt,
+            self._centers,
+            layout.robot_radius,
+            (self._centers - self._prev_centers) / self.dt,
+            np.concatenate([layout.static_centers, state.moving]),
+            np.concatenate([layout.static_radii, layout.moving_radii]),
+            layout.walls_a,
+            layout.walls_b,
+        )
+
     def _truth(self) -> Truth:
         """Ground truth; velocities are differences over the last tick (zero at tick 0)."""
         layout, dt = self.layout, self.dt
         n_static = layout.static_centers.shape[0]
         moving = self.state.moving
+        centers = [layout.static_centers, moving]
+        radii = [layout.static_radii, layout.moving_radii]
+        velocities = [np.zeros((n_static, 2)), (moving - self._prev_moving) / dt]
+        crowd = self.state.crowd
+        if crowd is not None:  # the pedestrians present, with their model velocities
+            here = np.flatnonzero(crowd.present)
+            centers.append(crowd.position[here])
+            radii.append(layout.crowd.radius[here])
+            velocities.append(crowd.velocity[here])
         return Truth(
             centers=self._centers,
             velocities=(self._centers - self._prev_centers) / dt,
-            obstacle_centers=np.concatenate([layout.static_centers, moving]),
-            obstacle_radii=np.concatenate([layout.static_radii, layout.moving_radii]),
-            obstacle_velocities=np.concatenate(
-                [np.zeros((n_static, 2)), (moving - self._prev_moving) / dt]
-            ),
+            obstacle_centers=np.concatenate(centers),
+            obstacle_radii=np.concatenate(radii),
+            obstacle_velocities=np.concatenate(velocities),
             walls_a=layout.walls_a,
             walls_b=layout.walls_b,
         )
