@@ -40,7 +40,16 @@ from fuzzynav.scenario import Scenario
 from fuzzynav.simulate import run
 
 ROOT = Path(__file__).resolve().parent.parent
-FAMILIES = ["circle", "corridor", "crossing", "moving", "polygons", "random", "random-walk"]
+FAMILIES = [
+    "circle",
+    "corridor",
+    "crossing",
+    "crowd",
+    "moving",
+    "polygons",
+    "random",
+    "random-walk",
+]
 SEEDS = range(200)
 
 
@@ -126,6 +135,8 @@ EXTREMES = [
     ("corridor", {"n": 6}, 25),
     ("crossing", {"streams": 2, "per_stream": 3}, 25),
     ("crossing", {"streams": 4, "per_stream": 3}, 25),
+    ("crowd", {"n": 1, "k": 0}, 10),
+    ("crowd", {"n": 6, "k": 16, "blind": 1.0}, 25),
 ]
 
 
@@ -324,6 +335,30 @@ def test_crossing_streams_are_perpendicular_columns(streams: int):
     assert directions == set(expected)
 
 
+def test_crowd_crosses_the_robots_with_pedestrians_both_ways_some_blind():
+    for seed in range(20):
+        s = generate("crowd", seed, k=10, blind=0.3)
+        size, zone = 100.0, 15.0
+        peds = s.pedestrians
+        assert len(peds) == 10 and sum(not p.sees_robots for p in peds) == 3
+        north = [p for p in peds if p.goal[0][1] > p.start[1]]
+        assert len(north) == 5  # ceil(k / 2) northbound, the others southbound
+        for p in peds:
+            gy, sy = p.goal[0][1], p.start[1]
+            near, far = (sy, gy) if p in north else (size - sy, size - gy)
+            assert -zone <= near <= zone and size - zone <= far <= size + zone
+            assert 2.0 <= p.preferred_speed <= 3.0 and p.respawn
+        for rb in s.robots:
+            assert -zone <= rb.start[0] <= zone and size - zone <= rb.target[0] <= size + zone
+            # robots' ends keep r + q + SPARE from the pedestrians' ends
+            ends = [pt for p in peds for pt in (p.start, p.goal[0])]
+            for pt in (rb.start, rb.target):
+                assert min(math.dist(pt, e) for e in ends) >= 8.0 + SPARE - 1e-9
+        # the robots' stream does not depend on the pedestrians'
+        assert generate("crowd", seed, k=4).robots == s.robots
+    assert generate("crowd", 0, respawn=False).pedestrians[0].respawn is False
+
+
 # -- errors ---------------------------------------------------------------------------------
 
 
@@ -351,6 +386,10 @@ def test_crossing_streams_are_perpendicular_columns(streams: int):
         ("corridor", 0, {"n": 40}, "n", "too crowded"),
         ("crossing", 0, {"streams": 3}, "streams", "must be 2 or 4"),
         ("crossing", 0, {"spacing": 5.0}, "spacing", "must be at least 10"),
+        ("crowd", 0, {"k": 200}, "k", "could place only"),
+        ("crowd", 0, {"zone": 45.0}, "zone", "must be between 6 and 39"),
+        ("crowd", 0, {"blind": 1.5}, "blind", "must be between 0 and 1"),
+        ("crowd", 0, {"speed_min": 4.0}, "speed_min", "must not exceed speed_max"),
         ("random-walk", 0, {"waypoints": 2}, "waypoints", "must be at least 3"),
     ],
 )
@@ -384,7 +423,8 @@ def test_smoke_run_starts_clear_and_reports_bodies_by_name(family: str):
     assert traj.clearance[0].min() >= SPARE - 1e-9
     names = {b.name: kind for kind, group in (("robot", s.robots),
              ("static", s.static_obstacles), ("moving", s.moving_obstacles),
-             ("polygon", s.polygon_obstacles), ("wall", s.walls)) for b in group}  # fmt: skip
+             ("polygon", s.polygon_obstacles), ("wall", s.walls),
+             ("pedestrian", s.pedestrians)) for b in group}  # fmt: skip
     for e in traj.events:
         if e.kind == "collision":
             assert names[e.other] == e.other_kind

@@ -148,6 +148,8 @@ class Layout:
     moving : ``(radius, vertices, speeds)`` per moving obstacle (speeds x v_max)
     polygons : vertex lists of the polygon obstacles
     walls : ``(name, a, b)`` per wall
+    pedestrians : one dict of :class:`~fuzzynav.scenario.PedestrianSpec` fields (but
+        ``name``) per pedestrian
     """
 
     robots: list[tuple[XY, XY]]
@@ -157,6 +159,7 @@ class Layout:
     moving: list[tuple[float, list[XY], list[float]]] = field(default_factory=list)
     polygons: list[list[XY]] = field(default_factory=list)
     walls: list[tuple[str, XY, XY]] = field(default_factory=list)
+    pedestrians: list[dict[str, Any]] = field(default_factory=list)
 
 
 FamilyFunction = Callable[..., Layout]
@@ -366,6 +369,10 @@ def _scenario(fam: _Family, seed: int, values: dict[str, Any], layout: Layout) -
         ],
         "walls": [{"name": w, "a": a, "b": b} for w, a, b in layout.walls],
     }
+    if layout.pedestrians:
+        data["pedestrians"] = [
+            {"name": f"H{i + 1}", **ped} for i, ped in enumerate(layout.pedestrians)
+        ]
     try:
         return Scenario.model_validate(data)
     except ValidationError as exc:  # e.g. parameters that put a coordinate beyond 1e6
@@ -1118,3 +1125,93 @@ def crossing(
         "lane_offset", f"the streams' starts or targets overlap in {ATTEMPTS} attempts; "
         "use a larger lane_offset or less jitter",
     )  # fmt: skip
+
+
+@register_family("crowd")
+def crowd(
+    streams: Streams,
+    *,
+    n: int = 4,
+    k: int = 16,
+    blind: float = 0.25,
+    size: float = 100.0,
+    zone: float = 15.0,
+    speed_min: float = 2.0,
+    speed_max: float = 3.0,
+    pedestrian_radius: float = _ROBOT_RADIUS,
+    respawn: bool = True,
+    robot_radius: float = _ROBOT_RADIUS,
+) -> Layout:
+    """Robots crossing a space west to east while pedestrians cross it north and south.
+
+    In a ``size`` x ``size`` arena without walls, the ``n`` robots start in the west
+    zone (``-zone <= x <= zone``, across the arena's edge) and drive to targets in the
+    east zone (the same band about ``x = size``), at random heights between the
+    pedestrian zones. ``k`` pedestrians (social force, :mod:`fuzzynav.crowd`) walk
+    across the other way: ``ceil(k / 2)`` from the south zone (``-zone <= y <= zone``)
+    to the north zone, the others from north to south, at random x between the robot
+    zones (``robot_radius + pedestrian_radius + SPARE`` clear of them), each at a seeded
+    preferred speed in ``[speed_min, speed_max]`` [units/s]; ``round(blind * k)`` of
+    them, drawn at random, are blind to the robots. With ``respawn`` each is replaced
+    at its start after reaching its goal, so the flows go on for the whole run.
+    """
+    check = _Check("crowd")
+    _check_common(check, n=n, robot_radius=robot_radius, size=size)
+    check.at_least("k", k, 0)
+    check.between("blind", blind, 0.0, 1.0)
+    check.positive("speed_min", speed_min)
+    check.ordered("speed_min", speed_min, "speed_max", speed_max)
+    check.at_least("pedestrian_radius", pedestrian_radius, 0.5)
+    r, q = robot_radius, pedestrian_radius
+    margin = r + q + SPARE
+    high = size / 2 - margin - 1.0  # leaves a band at least 2 units wide
+    if not max(r, q) + SPARE <= zone <= high:
+        raise check.fail(
+            "zone", f"must be between {_show(max(r, q) + SPARE)} and {_show(high)} for an arena "
+            f"of size {_show(size)}, got {_show(zone)}",
+        )  # fmt: skip
+    # robots between the pedestrian zones, pedestrians between the robot zones: the
+    # starts and ends of the two kinds keep r + q + SPARE apart
+    band_lo, band_hi = zone + margin, size - zone - margin
+
+    def sample(g: np.random.Generator) -> tuple[XY, XY]:
+        xs = g.uniform(-zone, zone, size=2)
+        ys = g.uniform(band_lo, band_hi, size=2)
+        return (xs[0], ys[0]), (size - xs[1], ys[1])
+
+    robots = _robot_pairs(streams.robots, check, n, r, sample)
+    rng = streams.obstacles
+    n_north = (k + 1) // 2
+    sep = 2 * q + SPARE
+    starts: list[XY] = []
+    goals: list[XY] = []
+    for i in range(k):
+        for _ in range(ATTEMPTS):
+            x0, x1 = rng.uniform(band_lo, band_hi, size=2)
+            y0, y1 = rng.uniform(-zone, zone, size=2)
+            s_, g_ = _qp((x0, y0)), _qp((x1, size - y1))
+            if i >= n_north:  # southbound: mirrored
+                s_, g_ = _qp((x0, size - y0)), _qp((x1, y1))
+            if _far_from_points(s_, starts, sep) and _far_from_points(g_, goals, sep):
+                starts.append(s_)
+                goals.append(g_)
+                break
+        else:
+            raise check.fail(
+                "k", f"could place only {i} of {k} pedestrians in {ATTEMPTS} attempts (too "
+                "crowded); use fewer pedestrians, a larger zone or a larger size",
+            )  # fmt: skip
+    speeds = [_q(v) for v in rng.uniform(speed_min, speed_max, size=k)]
+    blind_set = set(rng.permutation(k)[: round(blind * k)].tolist()) if k else set()
+    pedestrians = [
+        {
+            "start": starts[i],
+            "goal": goals[i],
+            "radius": q,
+            "preferred_speed": speeds[i],
+            "sees_robots": i not in blind_set,
+            "respawn": respawn,
+        }
+        for i in range(k)
+    ]
+    return Layout(robots=robots, robot_radius=r, arena=(size, size), pedestrians=pedestrians)
