@@ -228,7 +228,7 @@ def family_names() -> list[str]:
     Examples
     --------
     >>> family_names()
-    ['circle', 'corridor', 'crossing', 'moving', 'polygons', 'random', 'random-walk']
+    ['circle', 'corridor', 'crossing', 'crowd', 'moving', 'polygons', 'random', 'random-walk']
     """
     return sorted(_FAMILIES)
 
