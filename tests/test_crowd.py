@@ -356,3 +356,103 @@ def test_batches_refuse_pedestrians():
 
     with pytest.raises(ValueError, match=r"^scenarios\[1\]: pedestrians: "):
         BatchSimulator([load_scenario("paper-static"), _world(sees=True)])
+
+
+# -- drawn and replayed -------------------------------------------------------------------
+
+
+@pytest.fixture(scope="module")
+def crowd_run():
+    from fuzzynav.simulate import run
+
+    sc = Scenario(
+        name="drawn",
+        time_limit=12,
+        robots=[{"name": "R1", "start": (10, 50), "target": (90, 50)}],
+        pedestrians=[
+            {"name": "H1", "start": (50, 10), "goal": (50, 40), "preferred_speed": 4},
+            {"name": "H2", "start": (70, 90), "goal": (70, 20), "sees_robots": False},
+        ],
+    )
+    traj = run(sc)
+    assert np.isnan(traj.pedestrians[-1, 0]).all()  # H1 has left by the end
+    assert np.isfinite(traj.pedestrians[:, 1]).all()  # H2 is there all along
+    return traj
+
+
+def test_the_path_graph_draws_the_pedestrians_paths_and_the_animation_their_disks(crowd_run):
+    from fuzzynav.plot.animate import Animator
+    from fuzzynav.plot.run import path_graph
+
+    traj = crowd_run
+    art = path_graph(traj)
+    assert len(art.pedestrian_paths) == 2
+    for j, line in enumerate(art.pedestrian_paths):
+        xy = np.column_stack(line.get_data())
+        assert np.array_equal(xy, traj.pedestrians[:, j], equal_nan=True)
+    # only H2 is still there at the end
+    assert [d.center for d in art.pedestrian_end] == [tuple(traj.pedestrians[-1, 1])]
+    anim = Animator(traj)
+    gone = int(np.flatnonzero(np.isnan(traj.pedestrians[:, 0, 0]))[0])
+    for k in (0, gone):
+        anim.update(float(traj.t[k]))
+        disks = anim.artists.pedestrians
+        assert [d.get_visible() for d in disks] == [k < gone, True]
+        assert disks[1].center == tuple(traj.pedestrians[k, 1])
+    anim.update(0.0)
+    assert anim.artists.pedestrians[0].center == tuple(traj.pedestrians[0, 0])
+
+
+def test_the_replay_embeds_the_pedestrians_and_a_page_without_them_is_unchanged(crowd_run):
+    from fuzzynav.io import load_scenario
+    from fuzzynav.replay import decode_replay, replay_html
+    from fuzzynav.simulate import run
+
+    data = decode_replay(replay_html(crowd_run))
+    assert data.pedestrians is not None
+    want = np.rint(crowd_run.pedestrians * 100) / 100
+    assert np.array_equal(data.pedestrians, want, equal_nan=True)
+    names = [p["name"] for p in data.meta["scene"]["pedestrians"]]
+    assert names == ["H1", "H2"]
+    assert [p["sees_robots"] for p in data.meta["scene"]["pedestrians"]] == [True, False]
+    plain = decode_replay(replay_html(run(load_scenario("paper-no-obstacles"))))
+    assert plain.pedestrians is None and "pedestrians" not in plain.meta["scene"]
+    assert "pedestrians" not in plain.meta["payload"]["fields"]
+
+
+def test_the_cli_checks_runs_plots_and_replays_a_crowd(tmp_path):
+    import subprocess
+    import sys
+
+    def fuzzynav(*args):
+        return subprocess.run(
+            [sys.executable, "-m", "fuzzynav.cli", *args], capture_output=True, text=True
+        )
+
+    yaml_file = tmp_path / "crowd.yaml"
+    res = fuzzynav("scenarios", "generate", "crowd", "-p", "n=2", "-p", "k=6", "-o", str(yaml_file))
+    assert res.returncode == 0, res.stderr
+    text = yaml_file.read_text().replace("time_limit: ", "time_limit: 8.0 #", 1)
+    yaml_file.write_text(text)
+    res = fuzzynav("check", str(yaml_file))
+    assert res.returncode == 0 and "6 pedestrians" in res.stdout, res.stderr
+    out = tmp_path / "out"
+    res = fuzzynav("run", str(yaml_file), "--out", str(out))
+    assert res.returncode == 1 and "FAILED" in res.stdout, res.stderr  # 8 s: none arrives
+    from fuzzynav.replay import decode_replay
+    from fuzzynav.runlog import load_run
+
+    traj = load_run(out)
+    assert traj.pedestrians.shape[1:] == (6, 2)
+    page = tmp_path / "r.html"
+    res = fuzzynav("replay", str(out), "-o", str(page))
+    assert res.returncode == 0, res.stderr
+    data = decode_replay(page.read_text())
+    assert np.array_equal(data.pedestrians, np.rint(traj.pedestrians * 100) / 100, equal_nan=True)
+    # a bad pedestrian: one line naming the file and the field, exit status 2
+    bad = tmp_path / "bad.yaml"
+    bad.write_text(text.replace("preferred_speed: ", "preferred_speed: -", 1))
+    res = fuzzynav("check", str(bad))
+    lines = res.stderr.strip().splitlines()
+    assert res.returncode == 2 and len(lines) == 1
+    assert str(bad) in lines[0] and "pedestrians[0].preferred_speed" in lines[0]

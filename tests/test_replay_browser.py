@@ -415,3 +415,45 @@ def test_a_subsampled_log_is_labelled_with_its_ticks(browser: Any, tmp_path: Pat
         assert p.hook("setTick(12)") == 12
         assert p.page.locator("#tick-label").inner_text() == f"tick 60 / {last}"
         assert p.page.locator("#clock").inner_text() == "t = 6.0 s"
+
+
+def test_pedestrians_are_drawn_where_logged_and_not_once_gone(browser: Any, tmp_path: Path):
+    """A run with two pedestrians: the page draws each at its logged centre (its fill at
+    that pixel), a dashed outline for the blind one, and nothing once one has left."""
+    from fuzzynav.scenario import Scenario
+
+    sc = Scenario(
+        name="crowd-page",
+        time_limit=12,
+        robots=[{"name": "R1", "start": (10, 50), "target": (90, 50)}],
+        pedestrians=[
+            {"name": "H1", "start": (50, 10), "goal": (50, 40), "preferred_speed": 4},
+            {"name": "H2", "start": (80, 90), "goal": (80, 20), "sees_robots": False},
+        ],
+    )
+    traj = run(sc)
+    gone = int(np.flatnonzero(np.isnan(traj.pedestrians[:, 0, 0]))[0])
+    path = tmp_path / "crowd.html"
+    write_replay(traj, path)
+    with _open(browser, path) as p:
+        p.load()
+        assert "pedestrian" in p.page.locator("#legend").inner_text()
+        assert "2 pedestrians" in p.page.locator("#run-info").inner_text()
+        for k in (0, gone - 1, gone):
+            assert p.hook(f"setTick({k})") == k
+            want = [
+                None if np.isnan(c).any() else [round(float(v), 2) for v in c]
+                for c in traj.pedestrians[k]
+            ]
+            got = p.hook("pedestrians()")
+            assert [None if g is None else [round(v, 2) for v in g] for g in got] == want
+        p.hook("setTick(0)")
+        h1 = [float(v) for v in traj.pedestrians[0, 0]]
+        fill, ground = _pixels(p, [(h1[0] + 1.0, h1[1] + 1.0), (h1[0] + 8.0, h1[1] + 8.0)])
+        assert fill[:3] == [196, 181, 253] and ground != fill  # #c4b5fd, the pedestrians'
+    with _open(browser, path) as p:  # a fresh page: one readback each (Chromium warns)
+        p.load()
+        p.hook(f"setTick({gone})")
+        h1_last = [float(v) for v in traj.pedestrians[gone - 1, 0]]
+        (after,) = _pixels(p, [(h1_last[0], h1_last[1])])
+        assert after[:3] != [196, 181, 253]  # where H1 was last, nothing is drawn

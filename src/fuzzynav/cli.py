@@ -382,7 +382,8 @@ def cmd_check(args: argparse.Namespace) -> int:
     rich_console().print(
         f"{args.scenario}: ok: {len(s.robots)} robots, {len(s.static_obstacles)} static, "
         f"{len(s.moving_obstacles)} moving and {len(s.polygon_obstacles)} polygon obstacles, "
-        f"{s.wall_kinds().count('wall')} walls",
+        f"{s.wall_kinds().count('wall')} walls"
+        + (f", {len(s.pedestrians)} pedestrians" if s.pedestrians else ""),
         soft_wrap=True,
     )
     return 0

@@ -114,6 +114,7 @@ FIELD_DECIMALS: dict[str, int] = {
     "D": 2,
     "clearance": 2,
     "obstacles": 2,
+    "pedestrians": 2,
     "subgoal": 2,
     "tracks": 2,
 }
@@ -176,19 +177,31 @@ def _series(traj: Trajectory, rows: NDArray[np.intp]) -> dict[str, NDArray[np.fl
     """The embedded per-tick arrays at ``rows``, in their embedded units."""
     pose = traj.pose[rows]
     heading = (np.degrees(pose[:, :, 2]) + 180.0) % 360.0 - 180.0
-    return {
-        "position": pose[:, :, :2],
-        "heading": heading,
-        "wheels": traj.wheels[rows],
-        "readings": traj.readings[rows],
-        "R": traj.R[rows],
-        "Phi": traj.Phi[rows],
-        "phi": traj.phi[rows],
-        "Psi": traj.Psi[rows],
-        "D": traj.D[rows],
-        "clearance": traj.clearance[rows],
-        "obstacles": traj.obstacles[rows],
-    } | _diagnostics(traj, rows)
+    return (
+        {
+            "position": pose[:, :, :2],
+            "heading": heading,
+            "wheels": traj.wheels[rows],
+            "readings": traj.readings[rows],
+            "R": traj.R[rows],
+            "Phi": traj.Phi[rows],
+            "phi": traj.phi[rows],
+            "Psi": traj.Psi[rows],
+            "D": traj.D[rows],
+            "clearance": traj.clearance[rows],
+            "obstacles": traj.obstacles[rows],
+        }
+        | _pedestrians(traj, rows)
+        | _diagnostics(traj, rows)
+    )
+
+
+def _pedestrians(traj: Trajectory, rows: NDArray[np.intp]) -> dict[str, NDArray[np.float64]]:
+    """The pedestrians' centres (K, P, 2) [units, world frame; NaN while absent], only
+    when the scenario has pedestrians (a page without them is as before)."""
+    if not traj.pedestrian_names:
+        return {}
+    return {"pedestrians": np.asarray(traj.pedestrians[rows], dtype=np.float64)}
 
 
 def _diagnostics(traj: Trajectory, rows: NDArray[np.intp]) -> dict[str, NDArray[np.float64]]:
@@ -299,6 +312,7 @@ def _scene_meta(traj: Trajectory) -> dict[str, Any]:
             {"name": p.name, "vertices": [list(v) for v in p.vertices]}
             for p in sc.polygon_obstacles
         ],
+        **_pedestrian_meta(traj),
         # walls and arena sides; the polygons' edges are drawn as the filled polygons
         "walls": [
             {"name": w.name, "a": list(w.a), "b": list(w.b)}
@@ -315,6 +329,25 @@ def _scene_meta(traj: Trajectory) -> dict[str, Any]:
             "D_safe": cfg.navigator.D_safe,
             "goal_tolerance": cfg.navigator.goal_tolerance,
         },
+    }
+
+
+def _pedestrian_meta(traj: Trajectory) -> dict[str, Any]:
+    """The pedestrians' static part (only when there are some)."""
+    peds = traj.scenario.pedestrians
+    if not peds:
+        return {}
+    return {
+        "pedestrians": [
+            {
+                "name": q.name,
+                "radius": q.radius,
+                "start": list(q.start),
+                "goal": [list(g) for g in q.goal],
+                "sees_robots": q.sees_robots,
+            }
+            for q in peds
+        ]
     }
 
 
@@ -471,6 +504,8 @@ class ReplayData:
     branch : (K, N) codes into :data:`~fuzzynav.record.BRANCHES`
     special : (K, N) codes into :data:`~fuzzynav.record.SPECIAL_SITUATIONS`
     obstacles : (K, M, 2) [units, world frame]
+    pedestrians : (K, P, 2) pedestrian centres [units, world frame; NaN while absent], or
+        None when the scenario has no pedestrians
     subgoal : (K, N, 2) the controller's sub-goal [units, placed relative to the true
         robot as it is to the odometry pose; NaN = none], or None when the log has none
     tracks : (K, N, P, 5) the controller's tracks [x, y units; vx, vy units/s; radius
@@ -493,6 +528,7 @@ class ReplayData:
     branch: NDArray[np.uint8]
     special: NDArray[np.uint8]
     obstacles: NDArray[np.float64]
+    pedestrians: NDArray[np.float64] | None = None
     subgoal: NDArray[np.float64] | None = None
     tracks: NDArray[np.float64] | None = None
 

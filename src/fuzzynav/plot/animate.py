@@ -64,6 +64,7 @@ from numpy.typing import ArrayLike, NDArray
 from fuzzynav.plot.run import (
     MOVING_COLOR,
     MOVING_END,
+    PEDESTRIAN_END,
     STATIC_EDGE,
     STATIC_FACE,
     PathGraphArtists,
@@ -432,6 +433,7 @@ class FrameArtists:
 
     ``background`` holds what :func:`~fuzzynav.plot.run.path_graph` drew and the
     frame keeps (arena, walls, static obstacles, moving-obstacle paths, targets).
+    ``pedestrians`` are the pedestrians' disks, hidden while a pedestrian is absent.
     ``bodies`` are centred on the body centre, ``trails`` follow the axle centre
     (as the path graph's paths). ``beams`` holds one polygon per beam, ``16 N`` in
     all, robot-major (see :func:`beam_polygons`); ``None`` when beams are off.
@@ -446,6 +448,7 @@ class FrameArtists:
     obstacles: list[Circle] = field(default_factory=list)
     obstacle_headings: list[FancyArrow] = field(default_factory=list)
     obstacle_labels: list[Text] = field(default_factory=list)
+    pedestrians: list[Circle] = field(default_factory=list)
     beams: PolyCollection | None = None
     clock: Text | None = None
     legend: Legend | None = None
@@ -457,6 +460,7 @@ class FrameArtists:
         """The artists that change from frame to frame."""
         out: list[Artist] = [*self.trails, *self.bodies, *self.headings, *self.labels]
         out += [*self.obstacles, *self.obstacle_headings, *self.obstacle_labels]
+        out += self.pedestrians
         if self.beams is not None:
             out.append(self.beams)
         if self.clock is not None:
@@ -498,6 +502,8 @@ def frame_legend_handles(
     if sc.moving_obstacles:
         other.append(Patch(**MOVING_END, label="moving obstacle"))
         other.append(Line2D([], [], color=MOVING_COLOR, ls="--", lw=1.0, label="… its path"))
+    if sc.pedestrians:
+        other.append(Patch(**PEDESTRIAN_END, label="pedestrian"))
     if beams:
         other.append(Patch(facecolor=NO_ECHO_RGBA[:3], alpha=0.25, label="beam: no echo"))
     if map_robot is not None:
@@ -638,6 +644,7 @@ class Animator:
         self._branch = np.asarray(traj.branch)
         self._obstacles = np.asarray(traj.obstacles, dtype=float)
         self._obstacle_heading = obstacle_headings(self._obstacles)
+        self._pedestrians = np.asarray(traj.pedestrians, dtype=float)
         sc = traj.scenario
         n = self._pose.shape[1]
         self._radii = np.array([r.radius for r in sc.robots[:n]], dtype=float)
@@ -655,12 +662,14 @@ class Animator:
         for a in (
             *bg.paths, *bg.start_disks, *bg.end_disks, *bg.headings, *bg.robot_labels,
             *bg.moving_start, *bg.moving_end, *bg.moving_labels, *bg.moving_end_labels,
+            *bg.pedestrian_paths, *bg.pedestrian_end,
         ):  # fmt: skip
             a.remove()
         if bg.collisions is not None:
             bg.collisions.remove()
         bg.paths, bg.start_disks, bg.end_disks, bg.headings, bg.robot_labels = [], [], [], [], []
         bg.moving_start, bg.moving_end, bg.moving_labels, bg.moving_end_labels = [], [], [], []
+        bg.pedestrian_paths, bg.pedestrian_end = [], []
         bg.collisions = None
         art = FrameArtists(ax=ax, background=bg)
         stroke = [withStroke(linewidth=2.5, foreground="white")]
@@ -684,6 +693,10 @@ class Animator:
                 ax.text(0.0, 0.0, mob.name, ha="left", va="bottom", fontsize=8, color="0.1",
                         zorder=3.8, path_effects=stroke)
             )  # fmt: skip
+        for ped in sc.pedestrians[: self._pedestrians.shape[1]]:
+            disk = Circle((0.0, 0.0), ped.radius, zorder=3.65, **PEDESTRIAN_END)
+            ax.add_patch(disk)
+            art.pedestrians.append(disk)
         for i, spec in enumerate(sc.robots[:n]):
             color = robot_color(i)
             (line,) = ax.plot([], [], color=color, lw=1.5, alpha=0.9, zorder=4.0)
@@ -799,6 +812,12 @@ class Animator:
             disk.set_center((float(c[0]), float(c[1])))
             _set_arrow(art.obstacle_headings[j], c, float(self._obstacle_heading[k, j]), r)
             art.obstacle_labels[j].set_position((c[0] + 0.8 * r + 0.5, c[1] + 0.8 * r + 0.5))
+        for j, disk in enumerate(art.pedestrians):  # hidden while absent (NaN)
+            c = self._pedestrians[k, j]
+            here = bool(np.isfinite(c).all())
+            disk.set_visible(here)
+            if here:
+                disk.set_center((float(c[0]), float(c[1])))
         if art.beams is not None:
             reads = self._readings[k]
             verts = beam_polygons(centers, pose[:, 2], self._radii, reads, self._half_angle)

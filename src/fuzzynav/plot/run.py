@@ -99,6 +99,13 @@ MOVING_END: dict[str, Any] = {
     "linewidth": 0.9,
     "hatch": "//////",
 }
+#: Pedestrians (social force, :mod:`fuzzynav.crowd`): dotted paths, violet disks.
+PEDESTRIAN_COLOR = "#7b5aa6"
+PEDESTRIAN_END: dict[str, Any] = {
+    "facecolor": "#d9c8ee",
+    "edgecolor": PEDESTRIAN_COLOR,
+    "linewidth": 0.9,
+}
 OA_SHADE = "#fde6cc"  # light orange: OA-FLC
 SPECIAL_SHADE = "#f6b87a"  # deeper orange: OA-FLC with a special situation (SPEC §6)
 LEFT_COLOR = "tab:blue"
@@ -241,6 +248,8 @@ class PathGraphArtists:
     moving_end: list[Circle] = field(default_factory=list)
     moving_labels: list[Text] = field(default_factory=list)
     moving_end_labels: list[Text] = field(default_factory=list)
+    pedestrian_paths: list[Line2D] = field(default_factory=list)
+    pedestrian_end: list[Circle] = field(default_factory=list)
     paths: list[Line2D] = field(default_factory=list)
     markers: list[Line2D] = field(default_factory=list)
     start_disks: list[Circle] = field(default_factory=list)
@@ -419,6 +428,20 @@ def path_graph(
             )
             _box(*off, pad=3.0)
 
+    # Pedestrians: their walked paths (broken while absent), and where the present ones end.
+    peds = np.asarray(traj.pedestrians, dtype=float)
+    for j, ped in enumerate(sc.pedestrians[: peds.shape[1]]):
+        xy = peds[:, j]
+        (line,) = ax.plot(xy[:, 0], xy[:, 1], color=PEDESTRIAN_COLOR, lw=0.8, ls=":", zorder=1.6)
+        art.pedestrian_paths.append(line)
+        seen = xy[np.isfinite(xy[:, 0])]
+        for v in seen[[0, -1]] if len(seen) else ():
+            _box(*v, pad=ped.radius)
+        if len(xy) and np.isfinite(xy[-1]).all():
+            disk = Circle(tuple(xy[-1]), ped.radius, zorder=2.3, **PEDESTRIAN_END)
+            ax.add_patch(disk)
+            art.pedestrian_end.append(disk)
+
     # Robots.
     if not detail:
         _robot_summary(art, traj, pose, boxes)
@@ -549,6 +572,11 @@ def path_graph(
             )
             handles.append(Patch(**MOVING_START, label="… at t = 0"))
             handles.append(Patch(**MOVING_END, label=f"… at t = {t[-1]:.1f} s"))
+        if sc.pedestrians:
+            handles.append(
+                Line2D([], [], color=PEDESTRIAN_COLOR, ls=":", lw=0.8, label="pedestrian: path")
+            )
+            handles.append(Patch(**PEDESTRIAN_END, label=f"… at t = {t[-1]:.1f} s"))
         if art.collisions is not None:
             handles.append(art.collisions)
         art.legend = ax.legend(

@@ -207,6 +207,10 @@
     sc.moving_obstacles.forEach((o) => o.vertices.forEach((v) => grow(v[0], v[1], o.radius)));
     sc.walls.forEach((w) => { grow(w.a[0], w.a[1], 0); grow(w.b[0], w.b[1], 0); });
     sc.polygon_obstacles.forEach((p) => p.vertices.forEach((v) => grow(v[0], v[1], 0)));
+    (sc.pedestrians || []).forEach((o) => {
+      grow(o.start[0], o.start[1], o.radius);
+      o.goal.forEach((g) => grow(g[0], g[1], o.radius));
+    });
     return { x0, y0, x1, y1 };
   }
 
@@ -446,6 +450,41 @@
     }
   }
 
+  // Pedestrians (social force): violet disks, absent (NaN) rows not drawn; the value
+  // shown while playing is interpolated only between two present rows.
+  function pedestrianPos(j) {
+    const k = S.k;
+    const P = F.pedestrians.shape[1];
+    const o = F.pedestrians.v;
+    let x = o[(k * P + j) * 2], y = o[(k * P + j) * 2 + 1];
+    if (S.playing && k + 1 < K) {
+      const x1 = o[((k + 1) * P + j) * 2], y1 = o[((k + 1) * P + j) * 2 + 1];
+      if (Number.isFinite(x1) && Number.isFinite(x)) {
+        const t0 = F.t.v[k], t1 = F.t.v[k + 1];
+        const f = Math.min(1, Math.max(0, (S.time - t0) / (t1 - t0)));
+        x += f * (x1 - x);
+        y += f * (y1 - y);
+      }
+    }
+    return { x, y };
+  }
+
+  function drawPedestrians() {
+    if (!F.pedestrians) return;
+    M.scene.pedestrians.forEach((o, j) => {
+      const p = pedestrianPos(j);
+      if (!Number.isFinite(p.x) || !Number.isFinite(p.y)) return;
+      circle(p.x, p.y, o.radius);
+      ctx.fillStyle = "#c4b5fd";
+      ctx.fill();
+      ctx.lineWidth = 1.2;
+      ctx.strokeStyle = o.sees_robots ? "#6d28d9" : "#1e1b4b";
+      if (!o.sees_robots) ctx.setLineDash([3, 2]);
+      ctx.stroke();
+      ctx.setLineDash([]);
+    });
+  }
+
   function drawMovingObstacles() {
     M.scene.moving_obstacles.forEach((o, j) => {
       const p = obstaclePos(j);
@@ -653,6 +692,7 @@
     drawPaths();
     if (S.sel >= 0) drawSensorsInWorld(S.sel);
     drawMovingObstacles();
+    drawPedestrians();
     if (S.sel >= 0) drawDiagnostics(S.sel);
     drawRobots();
     drawScaleBar();
@@ -1011,7 +1051,8 @@
       `dt ${M.dt} s`,
       `${N} robot${N === 1 ? "" : "s"}`,
       `${sc.static_obstacles.length} static, ${sc.moving_obstacles.length} moving obstacles` +
-        (sc.polygon_obstacles.length ? `, ${sc.polygon_obstacles.length} polygon${sc.polygon_obstacles.length === 1 ? "" : "s"}` : ""),
+        (sc.polygon_obstacles.length ? `, ${sc.polygon_obstacles.length} polygon${sc.polygon_obstacles.length === 1 ? "" : "s"}` : "") +
+        (sc.pedestrians ? `, ${sc.pedestrians.length} pedestrian${sc.pedestrians.length === 1 ? "" : "s"}` : ""),
       `${fmtTime(tEnd)} s`,
     ];
     if (M.stride > 1) info.push(`decimated: 1 row in ${M.stride}`);
@@ -1031,6 +1072,7 @@
     const bodies = [["static", "static"], ["moving", "moving"], ["path", "obstacle path"]];
     if (sc.polygon_obstacles.length) bodies.push(["polygon", "polygon"]);
     if (sc.walls.length) bodies.push(["wall", "wall"]);
+    if (F.pedestrians) bodies.push(["pedestrian", "pedestrian (dashed: blind)"]);
     if (F.tracks) bodies.push(["track", "track (selected robot)"]);
     if (F.subgoal) bodies.push(["subgoal", "sub-goal (selected robot)"]);
     $("diag").hidden = !(F.tracks || F.subgoal);
@@ -1289,6 +1331,14 @@
      * coordinates: {subgoal: [x, y] | null, tracks: [[x, y, vx, vy, r], ...]}), or null
      * when no robot is selected or the log has none. */
     diagnostics: () => (S.sel < 0 || !(F.subgoal || F.tracks) ? null : diagnosticsOf(S.k, S.sel)),
+    /** World centres [x, y] of the pedestrians drawn at the shown row (null: absent). */
+    pedestrians: () =>
+      F.pedestrians
+        ? M.scene.pedestrians.map((o, j) => {
+            const p = pedestrianPos(j);
+            return Number.isFinite(p.x) && Number.isFinite(p.y) ? [p.x, p.y] : null;
+          })
+        : [],
     /** World point [units] to client (viewport) pixel coordinates, and back. */
     worldToScreen(x, y) {
       const r = canvas.getBoundingClientRect();
