@@ -127,6 +127,15 @@ def test_a_blind_agent_ignores_the_robot_a_seeing_one_does_not():
     assert weighted[0] - blind[0] == pytest.approx(0.3 * (seeing[0] - blind[0]))
 
 
+def test_terms_beyond_the_cutoff_are_skipped_and_those_within_are_not():
+    reach = 8.0 + 20.0 * B_U  # r_ij + cutoff b
+    goal = [[0.0, 0.0], [0.0, 0.0]]  # at rest at their goals: only the repulsion acts
+    inside = _force([[0.0, 0.0], [reach * 0.999, 0.0]], np.zeros((2, 2)), goal, 4.0)
+    beyond = _force([[0.0, 0.0], [reach * 1.001, 0.0]], np.zeros((2, 2)), goal, 4.0)
+    assert inside[0, 0] == pytest.approx(-A_U * math.exp((8.0 - reach * 0.999) / B_U))
+    assert inside[0, 0] < 0 and beyond[0, 0] == 0.0
+
+
 def _lone(speed0: float, v0: float, substeps: int, **kw) -> tuple[CrowdModel, object]:
     sc = Scenario(
         name="lone",

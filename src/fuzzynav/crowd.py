@@ -25,8 +25,10 @@ nearest point of ``W`` to ``x_i``.
 Constants (:class:`fuzzynav.scenario.SocialForceSpec`, SI, the 2000 paper's values) are
 turned into fuzzynav's units with ``L = metres_per_unit`` [m]: ``a = A / (m L)``,
 ``a_W = A_W / (m L)`` [units/s^2], ``b = B / L``, ``b_W = B_W / L`` [units], ``k = k_SI / m``
-[1/s^2], ``kappa = kappa_SI L / m`` [1/(unit s)]. Interactions whose exponential factor
-``exp((r - d)/b)`` is below ``exp(-cutoff)`` and that do not touch are skipped.
+[1/s^2], ``kappa = kappa_SI L / m`` [1/(unit s)]. A term whose surface gap exceeds
+``cutoff`` ranges (``d_ij - r_ij > cutoff b``, ``d_iW - r_i > cutoff b_W``: its factor
+``exp((r - d)/b)`` is below ``exp(-cutoff)``) is skipped; for two agents the test is made
+on squared centre distances, ``d_ij**2 > (r_ij + cutoff b)**2``, before any square root.
 
 Integration: ``substeps`` semi-implicit Euler steps of ``h = dt / substeps`` per tick,
 all pedestrians at once from the positions at the start of each substep: ``v <- v + h
@@ -407,12 +409,13 @@ def _agent_term(
     ``p`` (velocity ``v``, desired direction ``e``, radius ``ri``) to ``acc``."""
     dx = px - qx
     dy = py - qy
+    reach = ri + rj + cutoff * b  # beyond it (surface gap > cutoff b) the term is skipped
+    if dx * dx + dy * dy > reach * reach:
+        return
     d = fm.hypot(dx, dy)
     if d == 0.0:
         return
     gap = ri + rj - d
-    if gap < 0.0 and -gap > cutoff * b:
-        return
     nx = dx / d
     ny = dy / d
     cos_phi = -(nx * ex + ny * ey)
