@@ -431,14 +431,16 @@ def path_graph(
     # Pedestrians: their walked paths (broken while absent), and where the present ones end.
     peds = np.asarray(traj.pedestrians, dtype=float)
     for j, ped in enumerate(sc.pedestrians[: peds.shape[1]]):
-        xy = peds[:, j]
-        (line,) = ax.plot(xy[:, 0], xy[:, 1], color=PEDESTRIAN_COLOR, lw=0.8, ls=":", zorder=1.6)
+        walked = peds[:, j]
+        (line,) = ax.plot(
+            walked[:, 0], walked[:, 1], color=PEDESTRIAN_COLOR, lw=0.8, ls=":", zorder=1.6
+        )
         art.pedestrian_paths.append(line)
-        seen = xy[np.isfinite(xy[:, 0])]
+        seen = walked[np.isfinite(walked[:, 0])]
         for v in seen[[0, -1]] if len(seen) else ():
             _box(*v, pad=ped.radius)
-        if len(xy) and np.isfinite(xy[-1]).all():
-            disk = Circle(tuple(xy[-1]), ped.radius, zorder=2.3, **PEDESTRIAN_END)
+        if len(walked) and np.isfinite(walked[-1]).all():
+            disk = Circle(tuple(walked[-1]), ped.radius, zorder=2.3, **PEDESTRIAN_END)
             ax.add_patch(disk)
             art.pedestrian_end.append(disk)
 
