@@ -302,6 +302,11 @@ def test_a_blind_pedestrian_walks_into_the_robot_a_seeing_one_stops_short():
     blind = _standing(_world(sees=False)).trajectory()
     hits = [e for e in blind.events if e.kind == "collision"]
     assert [(e.robot, e.other, e.other_kind) for e in hits] == [("R1", "P1", "pedestrian")]
+    from fuzzynav.metrics import robot_metrics
+
+    (robot,) = robot_metrics(blind)  # the benchmark's classes: a pedestrian is moving
+    assert robot["collision_moving"] == 1 and robot["collision_static"] == 0
+    assert robot["collision_with"] == "P1"
     seeing = _standing(_world(sees=True)).trajectory()
     assert not [e for e in seeing.events if e.kind == "collision"]
     assert seeing.clearance.min() > 0

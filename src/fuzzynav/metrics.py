@@ -177,13 +177,15 @@ def summarize(traj: Trajectory) -> dict[str, Any]:
 DANGER_DISTANCE = 5.0  # [units]
 
 #: The body kinds of :attr:`~fuzzynav.trajectory.Event.other_kind`, mapped to the three
-#: collision classes of the benchmark: walls and polygons are static bodies.
+#: collision classes of the benchmark: walls and polygons are static bodies, pedestrians
+#: moving ones.
 COLLISION_CLASSES: dict[str, str] = {
     "robot": "robot",
     "static": "static",
     "wall": "static",
     "polygon": "static",
     "moving": "moving",
+    "pedestrian": "moving",
 }
 
 #: Metrics of one robot of one run: name -> SQLite column type, in column order.
