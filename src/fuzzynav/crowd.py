@@ -3,15 +3,13 @@ Vicsek 2000), pure and compiled, no I/O.
 
 Each pedestrian ``i`` is a disk of radius ``r_i`` at ``x_i`` with velocity ``v_i``
 [units, units/s, world frame], walking to its current goal ``g_i`` at its preferred
-speed ``v0_i``. Its acceleration (force per unit mass) is
+speed ``v0_i``. Its acceleration (force per unit mass) is::
 
-.. math::
-
-    \\dot v_i = \\frac{v^0_i e_i - v_i}{\\tau}
-        + \\sum_j \\Big[ a\\, e^{(r_{ij} - d_{ij})/b}\\, w(\\varphi_{ij}) + k\\, g(r_{ij} - d_{ij})
-        \\Big] n_{ij} + \\kappa\\, g(r_{ij} - d_{ij})\\, (\\Delta v^t_{ji})\\, t_{ij}
-        + \\sum_W \\Big[ a_W\\, e^{(r_i - d_{iW})/b_W} + k\\, g(r_i - d_{iW}) \\Big] n_{iW}
-        - \\kappa\\, g(r_i - d_{iW})\\, (v_i \\cdot t_{iW})\\, t_{iW}
+    dv_i/dt = (v0_i e_i - v_i) / tau
+            + sum_j [a exp((r_ij - d_ij)/b) w_ij + k g(r_ij - d_ij)] n_ij
+                    + kappa g(r_ij - d_ij) ((v_j - v_i) . t_ij) t_ij
+            + sum_W [a_W exp((r_i - d_iW)/b_W) + k g(r_i - d_iW)] n_iW
+                    - kappa g(r_i - d_iW) (v_i . t_iW) t_iW
 
 with ``e_i = (g_i - x_i) / |g_i - x_i|``; for another agent ``j`` (a pedestrian, or a
 robot when ``sees_robots``): ``d_ij = |x_i - x_j|``, ``r_ij = r_i + r_j``, ``n_ij = (x_i -
