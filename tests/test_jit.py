@@ -107,6 +107,24 @@ def test_a_run_calls_exactly_the_listed_kernels_with_the_listed_types(config, co
     assert [tuple(c) for c in compiled] == expected
 
 
+def test_a_run_with_pedestrians_calls_the_listed_kernels_too():
+    python("from fuzzynav import jit; jit.main(['--quiet'])")
+    crowd = RUN_AND_LIST.replace(
+        'run(load_scenario("paper-dynamic"), config',
+        "from fuzzynav.families import generate\n"
+        "    sc = generate('crowd', 0, n=2, k=4).model_copy(update=dict(time_limit=3.0))\n"
+        "    run(sc, config",
+    )
+    assert crowd != RUN_AND_LIST
+    out = python(crowd.format(config="default", controller="fuzzy")).stdout
+    before, compiled = json.loads(out.splitlines()[-1])
+    assert before == []
+    names = jit.kernels_for("fuzzy", False, pedestrians=True)
+    assert "_integrate" in names
+    expected = sorted((n, str(jit.KERNELS[n].signature())) for n in names)
+    assert [tuple(c) for c in compiled] == expected
+
+
 def test_prepare_names_the_kernels_of_the_run():
     from fuzzynav.io import load_config
 

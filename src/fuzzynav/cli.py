@@ -132,7 +132,9 @@ def cmd_run(args: argparse.Namespace) -> int:
     # replaces `out` as a whole once every file is written (see fuzzynav.runlog).
     with run_folder(out, overwrite=args.overwrite, field="--out", option="--overwrite") as folder:
         make_controller(args.controller, config)  # bad input fails here, before compiling
-        prepare_kernels(config, args.controller, quiet=args.quiet)  # says so if it compiles
+        prepare_kernels(  # says so if it compiles
+            config, args.controller, quiet=args.quiet, pedestrians=bool(scenario.pedestrians)
+        )
         bar = ProgressBar(
             scenario.name,
             enabled=not args.quiet,

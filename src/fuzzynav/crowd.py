@@ -289,15 +289,9 @@ class CrowdModel:
         goal's leavers, and respawns at a free start (no robot or present pedestrian
         within twice the radius of the start, surface to centre)."""
         notes: list[str] = []
-        for i in range(self.n):
-            if not state.present[i]:
-                continue
-            goal = self.goals[i, state.leg[i]]
-            to_go = fm.hypot(
-                float(goal[0] - state.position[i, 0]), float(goal[1] - state.position[i, 1])
-            )
-            if to_go > self.radius[i]:
-                continue
+        goals = self.goals[np.arange(self.n), np.minimum(state.leg, self.n_goals - 1)]
+        to_go = fm.np_hypot(goals[:, 0] - state.position[:, 0], goals[:, 1] - state.position[:, 1])
+        for i in np.flatnonzero(state.present & (to_go <= self.radius)):
             state.leg[i] += 1
             if state.leg[i] == self.n_goals[i]:
                 state.present[i] = False
@@ -318,14 +312,14 @@ class CrowdModel:
     ) -> bool:
         s = self.start[i]
         room = 2.0 * self.radius[i]
-        for c, r in zip(robot_centers, robot_radii, strict=True):
-            if fm.hypot(float(c[0] - s[0]), float(c[1] - s[1])) < room + r:
-                return False
-        for j in np.flatnonzero(state.present):
-            p = state.position[j]
-            if fm.hypot(float(p[0] - s[0]), float(p[1] - s[1])) < room + self.radius[j]:
-                return False
-        return True
+        rc = np.asarray(robot_centers, dtype=np.float64).reshape(-1, 2)
+        if (fm.np_hypot(rc[:, 0] - s[0], rc[:, 1] - s[1]) < room + robot_radii).any():
+            return False
+        here = state.present
+        pos = state.position[here]
+        return not (
+            fm.np_hypot(pos[:, 0] - s[0], pos[:, 1] - s[1]) < room + self.radius[here]
+        ).any()
 
 
 def social_force(

@@ -206,11 +206,21 @@ KERNELS: dict[str, Kernel] = {
         Kernel("fuzzynav.fpmath", "_box_muller", "F1, F1", 0.5),
         # the pose filter (fuzzynav.localisation), for controllers that use it
         Kernel("fuzzynav.localisation", "filter_step", "F2, F3, F2, F2, F2, f8, f8, f8", 2.0),
+        # the pedestrians' social force (fuzzynav.crowd), for scenarios with pedestrians
+        Kernel(
+            "fuzzynav.crowd",
+            "_integrate",
+            "F2, F2, F2, B1, F1, F1, F1, B1, F2, F1, F2, F2, F1, F2, F2, f8, i8, f8, f8, f8, f8,"
+            " f8, f8, f8, f8, f8",
+            2.0,
+        ),
     )
 }
 
 
-def kernels_for(controller: str = "fuzzy", noisy_sensors: bool = False) -> list[str]:
+def kernels_for(
+    controller: str = "fuzzy", noisy_sensors: bool = False, pedestrians: bool = False
+) -> list[str]:
     """Names (keys of :data:`KERNELS`) of the kernels a run calls.
 
     Parameters
@@ -220,11 +230,14 @@ def kernels_for(controller: str = "fuzzy", noisy_sensors: bool = False) -> list[
     noisy_sensors : sensor noise or dropout configured (``Config.sensors``): readings then
         come from ``nearest_along_beams`` instead of ``noiseless_readings``, with the
         noise of ``fpmath._box_muller``
+    pedestrians : the scenario has pedestrians (``crowd._integrate``)
     """
     names = ["atan2", "cos", "sin", "check_bodies", "advance"]
     names += ["nearest_along_beams", "_box_muller"] if noisy_sensors else ["noiseless_readings"]
     if controller == "fuzzy":
         names += ["infer_rows", "_sense_kernel", "_decide_kernel", "_finish_kernel"]
+    if pedestrians:
+        names += ["_integrate"]
     return names
 
 
@@ -348,12 +361,18 @@ def compile_missing(
 
 
 def prepare(
-    config: Config, controller: str = "fuzzy", quiet: bool = False, file: TextIO | None = None
+    config: Config,
+    controller: str = "fuzzy",
+    quiet: bool = False,
+    file: TextIO | None = None,
+    *,
+    pedestrians: bool = False,
 ) -> list[str]:
-    """Before a run of ``controller`` on ``config``: :func:`compile_missing` its kernels."""
+    """Before a run of ``controller`` on ``config`` (``pedestrians``: of a scenario with
+    pedestrians): :func:`compile_missing` its kernels."""
     # noise or dropout: simulate.run reads the sensors with nearest_along_beams
     noisy = config.sensors.noise > 0 or config.sensors.dropout > 0
-    return compile_missing(kernels_for(controller, noisy), quiet, file)
+    return compile_missing(kernels_for(controller, noisy, pedestrians), quiet, file)
 
 
 def main(argv: Sequence[str] | None = None) -> int:
