@@ -41,7 +41,7 @@ from fuzzynav.errors import (
     join_field,
     show,
 )
-from fuzzynav.scenario import Scenario
+from fuzzynav.scenario import Scenario, SocialForceSpec
 
 __all__ = [
     "builtin_configs",
@@ -692,13 +692,21 @@ def _dump(model: BaseModel, exclude: Any = None) -> str:
 def dump_scenario(scenario: Scenario) -> str:
     """The scenario as YAML text (every field written); ``load`` gives it back equal.
 
+    A scenario without pedestrians is written without ``pedestrians`` and, while it is at
+    its defaults, ``social_force``: as before pedestrians existed, byte for byte.
+
     Examples
     --------
     >>> s = load_scenario("paper-no-obstacles")
     >>> scenario_from_dict(parse_yaml(dump_scenario(s))) == s
     True
+    >>> "social_force" in dump_scenario(s)
+    False
     """
-    return _dump(scenario)
+    exclude = None
+    if not scenario.pedestrians and scenario.social_force == SocialForceSpec():
+        exclude = {"pedestrians", "social_force"}
+    return _dump(scenario, exclude)
 
 
 def dump_config(config: Config, exclude: Any = None) -> str:
