@@ -20,7 +20,7 @@ from fuzzynav.extras import EXTRAS, MissingExtraError
 ROOT = Path(__file__).resolve().parent.parent
 BLOCKED = (
     "pyrvo", "scipy", "imageio", "imageio_ffmpeg", "dask", "distributed", "playwright", "irsim",
-    "gymnasium", "pettingzoo",
+    "gymnasium", "pettingzoo", "cma",
 )  # fmt: skip
 
 BLOCKER = f"""
@@ -126,6 +126,13 @@ def test_bench_on_a_cluster_without_dask_names_the_extra(tmp_path):
         cwd=tmp_path,
     )  # fmt: skip
     _one_line_naming(res, "dask")
+
+
+def test_tune_without_cma_names_the_extra(tmp_path):
+    res = _cli("tune", "--suite", "smoke", "--budget", "1", "--db", str(tmp_path / "t.sqlite"),
+               cwd=tmp_path)  # fmt: skip
+    assert "fuzzynav tune: needs cma" in _one_line_naming(res, "tune")
+    assert not (tmp_path / "t.sqlite").exists()
 
 
 def test_the_envs_without_gymnasium_name_the_rl_extra():

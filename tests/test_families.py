@@ -46,6 +46,7 @@ FAMILIES = [
     "crossing",
     "crowd",
     "moving",
+    "moving-polygons",
     "polygons",
     "random",
     "random-walk",
@@ -104,6 +105,10 @@ def _check_promises(s: Scenario, family: str, seed: int) -> None:
             v = list(m.vertices)
             path = LineString([*v, v[0]])
             assert path.distance(Point(p)) >= rad + m.radius + SPARE - 1e-9
+        for mp in s.moving_polygons:  # the area it sweeps: its path widened by its reach
+            reach = max(Point(v).distance(Point(0, 0)) for v in mp.vertices)
+            path = LineString([*mp.path, mp.path[0]])
+            assert path.distance(Point(p)) >= rad + reach + SPARE - 1e-9
 
 
 @pytest.mark.parametrize("family", FAMILIES)
@@ -129,6 +134,8 @@ EXTREMES = [
     ("moving", {"m": 6}, 25),
     ("random-walk", {"m": 2}, 25),
     ("random-walk", {"m": 4}, 25),
+    ("moving-polygons", {"k": 1}, 25),
+    ("moving-polygons", {"k": 6}, 25),
     ("polygons", {"k": 3}, 25),
     ("polygons", {"k": 6}, 25),
     ("corridor", {"n": 2}, 25),
@@ -424,7 +431,8 @@ def test_smoke_run_starts_clear_and_reports_bodies_by_name(family: str):
     names = {b.name: kind for kind, group in (("robot", s.robots),
              ("static", s.static_obstacles), ("moving", s.moving_obstacles),
              ("polygon", s.polygon_obstacles), ("wall", s.walls),
-             ("pedestrian", s.pedestrians)) for b in group}  # fmt: skip
+             ("pedestrian", s.pedestrians),
+             ("moving-polygon", s.moving_polygons)) for b in group}  # fmt: skip
     for e in traj.events:
         if e.kind == "collision":
             assert names[e.other] == e.other_kind

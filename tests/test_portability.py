@@ -158,6 +158,7 @@ _SIM_PATH = [
     "kinematics.py",
     "motion.py",
     "crowd.py",
+    "polygon_motion.py",
     "world.py",
     "simulate.py",
     "sim",

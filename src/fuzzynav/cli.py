@@ -385,7 +385,8 @@ def cmd_check(args: argparse.Namespace) -> int:
         f"{args.scenario}: ok: {len(s.robots)} robots, {len(s.static_obstacles)} static, "
         f"{len(s.moving_obstacles)} moving and {len(s.polygon_obstacles)} polygon obstacles, "
         f"{s.wall_kinds().count('wall')} walls"
-        + (f", {len(s.pedestrians)} pedestrians" if s.pedestrians else ""),
+        + (f", {len(s.pedestrians)} pedestrians" if s.pedestrians else "")
+        + (f", {len(s.moving_polygons)} moving polygons" if s.moving_polygons else ""),
         soft_wrap=True,
     )
     return 0
@@ -465,6 +466,12 @@ def cmd_bench(args: argparse.Namespace) -> int:
     return bench(args)
 
 
+def cmd_tune(args: argparse.Namespace) -> int:
+    from fuzzynav.tune.command import tune
+
+    return tune(args)
+
+
 def cmd_report(args: argparse.Namespace) -> int:
     from fuzzynav.bench.report import report_command
 
@@ -540,7 +547,7 @@ def build_parser() -> argparse.ArgumentParser:
     r.add_argument(
         "--config",
         default="default",
-        help="built-in config (default, paper-literal, noisy, noisy-fix) or YAML path "
+        help="built-in config (default, paper-literal, noisy, noisy-fix, continuous) or YAML path "
         "(default: %(default)s)",
     )
     r.add_argument(
@@ -667,8 +674,8 @@ def build_parser() -> argparse.ArgumentParser:
     b.add_argument(
         "--suite",
         required=True,
-        help="built-in suite (smoke, standard, standard-noisy, standard-noisy-fix, dev) "
-        "or YAML path",
+        help="built-in suite (smoke, standard, standard-noisy, standard-noisy-fix, dev, tune, "
+        "tune-plus) or YAML path",
     )
     b.add_argument("--planners", type=bc.planners_arg, help="e.g. fuzzy,apf (default: suite's)")
     b.add_argument("--seeds", type=bc.seeds_arg, help="N (0..N-1), A..B or 3,5,8 (default: suite)")
@@ -691,6 +698,14 @@ def build_parser() -> argparse.ArgumentParser:
     b.add_argument("--retry-errors", action="store_true", help="rerun stored error/timeout runs")
     b.add_argument("--quiet", "-q", action="store_true", help="no progress bar; summary only")
     b.set_defaults(func=cmd_bench)
+
+    from fuzzynav.tune import command as tc
+
+    tu = sub.add_parser(
+        "tune", help="tune a navigator's fuzzy controllers with CMA-ES (resumes when rerun)"
+    )
+    tc.add_arguments(tu)
+    tu.set_defaults(func=cmd_tune)
 
     cv = sub.add_parser("convert", help="convert another simulator's world to a scenario")
     cvsub = cv.add_subparsers(dest="convert_from", required=True, help="the world's simulator")

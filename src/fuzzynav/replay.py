@@ -115,6 +115,7 @@ FIELD_DECIMALS: dict[str, int] = {
     "clearance": 2,
     "obstacles": 2,
     "pedestrians": 2,
+    "polygons": 2,
     "subgoal": 2,
     "tracks": 2,
 }
@@ -124,7 +125,7 @@ FIELD_DECIMALS: dict[str, int] = {
 DIAGNOSTICS: dict[str, tuple[int | None, ...]] = {"subgoal": (2,), "tracks": (None, 5)}
 
 #: Fields stored as differences along time (always finite).
-_DELTA_FIELDS = frozenset({"position", "heading", "obstacles"})
+_DELTA_FIELDS = frozenset({"position", "heading", "obstacles", "polygons"})
 
 _TEMPLATE_FILES = ("replay.html", "replay.js", "replay.css")
 _PLACEHOLDER = re.compile(r"/\*@(TITLE|CSS|JS|META|DATA)@\*/")
@@ -192,6 +193,7 @@ def _series(traj: Trajectory, rows: NDArray[np.intp]) -> dict[str, NDArray[np.fl
             "obstacles": traj.obstacles[rows],
         }
         | _pedestrians(traj, rows)
+        | _polygons(traj, rows)
         | _diagnostics(traj, rows)
     )
 
@@ -202,6 +204,19 @@ def _pedestrians(traj: Trajectory, rows: NDArray[np.intp]) -> dict[str, NDArray[
     if not traj.pedestrian_names:
         return {}
     return {"pedestrians": np.asarray(traj.pedestrians[rows], dtype=np.float64)}
+
+
+def _polygons(traj: Trajectory, rows: NDArray[np.intp]) -> dict[str, NDArray[np.float64]]:
+    """The moving polygons' corners (K, E, 2) at ``rows`` [units, world frame], polygon
+    after polygon (:meth:`fuzzynav.polygon_motion.PolygonMotion.vertices` at the rows'
+    times), when the scenario has moving polygons."""
+    sc = traj.scenario
+    if not sc.moving_polygons:
+        return {}
+    from fuzzynav.polygon_motion import PolygonMotion
+
+    motion = PolygonMotion.from_specs(sc.moving_polygons, traj.config.robot.v_max)
+    return {"polygons": np.stack([motion.vertices(float(t)) for t in traj.t[rows]])}
 
 
 def _diagnostics(traj: Trajectory, rows: NDArray[np.intp]) -> dict[str, NDArray[np.float64]]:
@@ -313,6 +328,16 @@ def _scene_meta(traj: Trajectory) -> dict[str, Any]:
             for p in sc.polygon_obstacles
         ],
         **_pedestrian_meta(traj),
+        # their corners at every kept row are the field "polygons", polygon after polygon
+        "moving_polygons": [
+            {
+                "name": p.name,
+                "n_vertices": len(p.vertices),
+                "path": [list(v) for v in p.path],
+                "closed": len(p.path) > 2,
+            }
+            for p in sc.moving_polygons
+        ],
         # walls and arena sides; the polygons' edges are drawn as the filled polygons
         "walls": [
             {"name": w.name, "a": list(w.a), "b": list(w.b)}
@@ -510,6 +535,9 @@ class ReplayData:
         robot as it is to the odometry pose; NaN = none], or None when the log has none
     tracks : (K, N, P, 5) the controller's tracks [x, y units; vx, vy units/s; radius
         units; placed like ``subgoal``; NaN rows = empty slots], or None
+    polygons : (K, E, 2) the moving polygons' corners [units, world frame], polygon after
+        polygon (``meta["scene"]["moving_polygons"][p]["n_vertices"]`` each), or None
+        when the scenario has none
     """
 
     meta: dict[str, Any]
@@ -531,6 +559,7 @@ class ReplayData:
     pedestrians: NDArray[np.float64] | None = None
     subgoal: NDArray[np.float64] | None = None
     tracks: NDArray[np.float64] | None = None
+    polygons: NDArray[np.float64] | None = None
 
 
 def _script_text(page: str, element_id: str) -> str:

@@ -7,7 +7,7 @@ pedestrians present at that tick (in scenario order; :mod:`fuzzynav.crowd`).
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 import numpy as np
 from numpy.typing import NDArray
@@ -15,6 +15,7 @@ from numpy.typing import NDArray
 from fuzzynav.crowd import CrowdModel, CrowdState
 from fuzzynav.geometry import point_segment_distance
 from fuzzynav.motion import PolylineMotion
+from fuzzynav.polygon_motion import PolygonMotion
 from fuzzynav.scenario import Scenario
 from fuzzynav.spatial import nearest_surfaces
 
@@ -39,6 +40,8 @@ class Layout:
         for the edges of polygon obstacles (named after their polygon)
     crowd : the pedestrians' model (P = 0 without pedestrians); their bodies, of kind
         "pedestrian", follow the N + S + M disks when present
+    polygons : the moving polygons' motion (none: ``None``); their edges are not in
+        ``walls_a``/``walls_b`` but added tick by tick (:meth:`at`)
     """
 
     robot_radius: FloatArray
@@ -54,6 +57,7 @@ class Layout:
     wall_kinds: tuple[str, ...]
     motion: PolylineMotion
     crowd: CrowdModel
+    polygons: PolygonMotion | None = None
 
     @classmethod
     def from_scenario(cls, scenario: Scenario, v_max: float) -> Layout:
@@ -79,11 +83,34 @@ class Layout:
             wall_kinds=tuple(scenario.wall_kinds()),
             motion=PolylineMotion.from_specs(mov, v_max),
             crowd=CrowdModel.from_scenario(scenario),
+            polygons=(
+                PolygonMotion.from_specs(scenario.moving_polygons, v_max)
+                if scenario.moving_polygons
+                else None
+            ),
         )
 
     @property
     def n_robots(self) -> int:
         return self.robot_radius.shape[0]
+
+    def at(self, time: float) -> Layout:
+        """This layout with the moving polygons' edges at ``time`` [s] appended to the
+        walls (kind ``"moving-polygon"``, named after their polygon), so that sensing and
+        the clearances treat them as the static polygons' edges; ``self`` when there are
+        no moving polygons."""
+        poly = self.polygons
+        if poly is None:
+            return self
+        a, b = poly.edges(time)
+        names = tuple(poly.names[p] for p in poly.owner())
+        return replace(
+            self,
+            walls_a=np.concatenate([self.walls_a, a]),
+            walls_b=np.concatenate([self.walls_b, b]),
+            wall_names=self.wall_names + names,
+            wall_kinds=self.wall_kinds + ("moving-polygon",) * len(names),
+        )
 
 
 @dataclass

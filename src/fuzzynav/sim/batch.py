@@ -43,12 +43,11 @@ from fuzzynav.controllers.base import (
     is_batchable,
     make_controller,
 )
-from fuzzynav.geometry import _half_angle_cos_sin
 from fuzzynav.kinematics import advance
 from fuzzynav.record import ARRIVED, COLLIDED, Event, SnapshotSeries
 from fuzzynav.scenario import Scenario
 from fuzzynav.sensor_layout import N_SENSORS, SENSOR_BEARINGS_RAD
-from fuzzynav.sensors import _RANGE_MARGIN
+from fuzzynav.sensors import RANGE_MARGIN, beam_cos_sin
 from fuzzynav.sim.log import (
     MAX_LOG_BYTES,
     log_rows,
@@ -242,6 +241,11 @@ class BatchSimulator:
         self.config = cfg
         self.dt = cfg.dt
         self.log_every = log_every
+        if cfg.collisions.continuous:
+            raise ValueError(
+                "config.collisions.continuous: the batched worlds check collisions at the "
+                "ticks only; run continuous checking with fuzzynav.sim.Simulator (run())"
+            )
         for w, sc in enumerate(self.scenarios):
             if sc.pedestrians:
                 raise ValueError(
@@ -252,6 +256,11 @@ class BatchSimulator:
             problem = run_size_problem(sc, cfg, log_every)
             if problem is not None:
                 raise ValueError(f"scenarios[{w}]: time_limit: {problem}")
+            if sc.moving_polygons:
+                raise ValueError(
+                    f"scenarios[{w}]: moving_polygons: the batched worlds do not move "
+                    "polygons; run this scenario with fuzzynav.sim.Simulator (run())"
+                )
         self.layouts = [Layout.from_scenario(sc, cfg.robot.v_max) for sc in self.scenarios]
         lays = self.layouts
         self.n_worlds = len(lays)
@@ -409,7 +418,7 @@ class BatchSimulator:
         self._dist = np.zeros(n)
         self._pending = np.zeros(n_w, dtype=bool)
         self._readings = np.zeros((n, N_SENSORS))
-        self._cb, self._sb = _half_angle_cos_sin(float(np.radians(cfg.sensors.beam_half_angle)))
+        self._cb, self._sb = beam_cos_sin(cfg.sensors)
         # the log of all worlds: row j of world w is its j-th logged tick, which is the
         # same tick for every world (see _row); each world writes only its own robots
         rows = log_rows(self._max_ticks, self.log_every)
@@ -585,7 +594,7 @@ class BatchSimulator:
             self._cb,
             self._sb,
             float(cfg.sensors.range),
-            _RANGE_MARGIN,
+            RANGE_MARGIN,
             self._disk_c,
             self._disk_r,
             self._d_off,

@@ -8,12 +8,15 @@ Each tick of ``dt`` (SPEC §7), for all robots at once:
    into wheel commands (a controller's ``step``, a policy, a bridge);
 3. **move**: the wheel limits (speed, acceleration) give the applied wheel speeds, the
    true pose moves along the exact arc, odometry integrates the encoders;
-4. **world**: moving obstacles move (they depend on time only); pedestrians
-   (:mod:`fuzzynav.crowd`) take their step of the social-force model, computed from the
-   state at the start of the tick (robots, obstacles and pedestrians of tick k: the state
-   the robots decided on), so both sides react to the same instant;
-5. **events**: collisions and arrivals are checked on the new state (pedestrians at
-   tick k + 1 are sensed and collided with there).
+4. **world**: moving obstacles and moving polygons move (they depend on time only);
+   pedestrians (:mod:`fuzzynav.crowd`) take their step of the social-force model,
+   computed from the state at the start of the tick (robots, obstacles, polygons and
+   pedestrians of tick k: the state the robots decided on), so both sides react to the
+   same instant;
+5. **events**: collisions and arrivals are checked on the new state (with
+   ``config.collisions.continuous``, also over the tick's swept motion:
+   :mod:`fuzzynav.sim.sweep`; pedestrians only at the new state, tick k + 1, where they
+   are also sensed).
 
 :meth:`Simulator.step` does 3-5 and then 1 of the next tick, so that after
 :meth:`~Simulator.reset` and after every step the next observation is ready in
@@ -37,13 +40,15 @@ from numpy.typing import ArrayLike, NDArray
 from fuzzynav.config import Config
 from fuzzynav.controllers.base import Decision, Observation, Truth
 from fuzzynav.crowd import CrowdState
-from fuzzynav.kinematics import advance
+from fuzzynav.kinematics import advance, body_center
+from fuzzynav.polygon_motion import inside_rings
 from fuzzynav.record import Event
 from fuzzynav.scenario import Scenario
 from fuzzynav.sensors import bind_reader
 from fuzzynav.sim.events import detect_events
 from fuzzynav.sim.log import RunLog, plain_decision, run_size_problem
 from fuzzynav.sim.streams import encoder_errors, fix_streams, noise_streams, position_fix
+from fuzzynav.sim.sweep import obstacle_speed_bound, swept_contacts
 from fuzzynav.world import Layout, WorldState
 
 if TYPE_CHECKING:
@@ -114,6 +119,9 @@ class Simulator:
         # moving obstacles depend on time only: all their positions at once
         times = np.array([round(j * cfg.dt, 9) for j in range(self.n_ticks + 1)])
         self._moving_at = self.layout.motion.positions_at(times)
+        self._obstacle_speed = (
+            obstacle_speed_bound(self.layout) if cfg.collisions.continuous else 0.0
+        )
         self._seed: int | None = None
 
     # -- the run's state ------------------------------------------------------------
@@ -240,16 +248,16 @@ class Simulator:
         )
         self._events: list[Event] = []
         self._tick = 0
+        self._sensor_rngs = sensor_rngs if noisy_sensors else None
+        self._here = layout.at(0.0)  # the layout with the moving polygons at this tick
         self._read = bind_reader(
             layout.robot_radius,
-            layout.walls_a,
-            layout.walls_b,
+            self._here.walls_a,
+            self._here.walls_b,
             cfg.sensors,
-            sensor_rngs if noisy_sensors else None,
+            self._sensor_rngs,
         )
-        self._centers, self._disk_c, self._disk_r, self._clear = detect_events(
-            self.state, layout, scenario, cfg, self._events
-        )
+        self._centers, self._disk_c, self._disk_r, self._clear = self._detect()
         self._prev_centers, self._prev_moving = self._centers, self.state.moving
         self._sense()
         return self._obs
@@ -322,11 +330,19 @@ class Simulator:
         k += 1
         self._tick = k
         self._prev_centers, self._prev_moving = self._centers, state.moving
+        t0 = state.time
         state.time = round(k * cfg.dt, 9)
         state.moving = self._moving_at[k]
-        self._centers, self._disk_c, self._disk_r, self._clear = detect_events(
-            state, self.layout, self.scenario, cfg, self._events
-        )
+        if self.layout.polygons is not None:
+            self._here = self.layout.at(state.time)
+            self._read = bind_reader(
+                self.layout.robot_radius,
+                self._here.walls_a,
+                self._here.walls_b,
+                cfg.sensors,
+                self._sensor_rngs,
+            )
+        self._centers, self._disk_c, self._disk_r, self._clear = self._detect(t0)
         self._sense()
         return self._obs
 
@@ -378,6 +394,59 @@ class Simulator:
         if self._seed is None:
             raise RuntimeError("call reset() before using the simulator")
 
+    def _detect(self, t0: float | None = None) -> tuple[FloatArray, ...]:
+        """Events at the current state: the swept check over the tick from ``t0`` when
+        ``config.collisions.continuous`` (None at reset: no tick), containment in the
+        moving polygons, then :func:`~fuzzynav.sim.events.detect_events`."""
+        state, here, cfg = self.state, self._here, self.config
+        inside = None
+        if t0 is not None and cfg.collisions.continuous:
+            centers1 = body_center(state.pose, cfg.robot.axle_offset)
+            hits = swept_contacts(
+                self.layout,
+                t0,
+                state.time,
+                self._prev_centers,
+                centers1,
+                self._clear,
+                ~state.collided,
+                self._obstacle_speed,
+            )
+            self._record(hits, here)
+        if here.polygons is not None:
+            centers = body_center(state.pose, cfg.robot.axle_offset)
+            w = self.layout.walls_a.shape[0]  # the tick's polygon edges follow the walls
+            edges = (here.walls_a[w:], here.walls_b[w:])
+            inside = inside_rings(centers, edges, here.polygons.offsets)
+            # a polygon's first edge, in body order (disks, then the tick's walls)
+            first = len(here.body_names) + self.layout.walls_a.shape[0]
+            first = first + here.polygons.offsets[:-1]
+            hits = [
+                (int(i), state.time, int(first[np.argmax(inside[i])]))
+                for i in np.flatnonzero(inside.any(axis=1) & ~state.collided)
+            ]
+            self._record(hits, here)
+        centers, disk_c, disk_r, clear = detect_events(
+            state, here, self.scenario, cfg, self._events
+        )
+        if inside is not None and inside.any():  # inside a polygon: a negative clearance
+            rows = inside.any(axis=1)
+            clear = clear.copy()
+            clear[rows] = np.minimum(clear[rows], -here.robot_radius[rows])
+        return centers, disk_c, disk_r, clear
+
+    def _record(self, hits: list[tuple[int, float, int]], here: Layout) -> None:
+        """Record collisions ``(robot, time, body)`` at the current tick."""
+        state = self.state
+        names = here.body_names + here.wall_names
+        kinds = here.body_kinds + here.wall_kinds
+        for i, _, j in hits:
+            if state.collided[i]:
+                continue
+            robot = self.scenario.robots[i].name
+            self._events.append(Event(state.time, robot, "collision", names[j], kinds[j]))
+            state.collided[i] = True
+
     def _sense(self) -> None:
         """Sense the current tick, build its observation and log its state part."""
         state, layout = self.state, self.layout
@@ -417,7 +486,7 @@ class Simulator:
 
     def _step_crowd(self, crowd: CrowdState) -> None:
         """The pedestrians' tick: they see the robots' bodies (velocities over the last
-        tick), the obstacle disks and every wall, all at tick k."""
+        tick), the obstacle disks and every wall and polygon edge, all at tick k."""
         layout, state = self.layout, self.state
         layout.crowd.step(
             crowd,
@@ -427,8 +496,8 @@ class Simulator:
             (self._centers - self._prev_centers) / self.dt,
             np.concatenate([layout.static_centers, state.moving]),
             np.concatenate([layout.static_radii, layout.moving_radii]),
-            layout.walls_a,
-            layout.walls_b,
+            self._here.walls_a,  # walls, polygon edges and the moving polygons' of tick k
+            self._here.walls_b,
         )
 
     def _truth(self) -> Truth:
@@ -451,8 +520,8 @@ class Simulator:
             obstacle_centers=np.concatenate(centers),
             obstacle_radii=np.concatenate(radii),
             obstacle_velocities=np.concatenate(velocities),
-            walls_a=layout.walls_a,
-            walls_b=layout.walls_b,
+            walls_a=self._here.walls_a,
+            walls_b=self._here.walls_b,
         )
 
     def _plain_decision(self, commands: ArrayLike) -> Decision:
