@@ -263,6 +263,18 @@ def test_bad_pedestrians_get_one_line_naming_the_field(ped, field, phrase):
     assert "\n" not in message and message.startswith(field) and phrase in message
 
 
+def test_a_pedestrian_may_not_start_in_a_moving_polygon():
+    data = _scenario(start=[30, 20])
+    data["moving_polygons"] = [
+        {"name": "Q1", "vertices": [[-5, -5], [5, -5], [5, 5], [-5, 5]],
+         "path": [[30, 20], [30, 60]], "speeds": [0.5]}
+    ]  # fmt: skip
+    with pytest.raises(InputError, match=r"^pedestrians\[0\]\.start: .*moving polygon 'Q1'"):
+        scenario_from_dict(data)
+    data["pedestrians"][0]["start"] = [60, 20]
+    assert scenario_from_dict(data).pedestrians[0].start == (60.0, 20.0)
+
+
 def test_a_goal_is_one_point_or_a_list():
     one = scenario_from_dict(_scenario())
     two = scenario_from_dict(_scenario(goal=[[50, 80], [20, 80]]))

@@ -770,9 +770,9 @@ class Scenario(_Frozen):
         return self
 
     def _check_pedestrians(self, walls: list[tuple[str, WallSpec]]) -> None:
-        """No pedestrian starts overlapping a body (robot, obstacle, wall, polygon, an
-        earlier pedestrian); no goal is unreachable (the disk at the goal overlapping a
-        static obstacle, a wall or a polygon)."""
+        """No pedestrian starts overlapping a body (robot, obstacle, wall, polygon, a moving
+        polygon at t = 0, an earlier pedestrian); no goal is unreachable (the disk at the
+        goal overlapping a static obstacle, a wall or a polygon)."""
         polys = self.polygon_obstacles
         peds = self.pedestrians
         for i, ped in enumerate(peds):
@@ -819,6 +819,19 @@ class Scenario(_Frozen):
                         )
                 if not is_start:
                     continue
+                for mp in self.moving_polygons:
+                    ring = mp.world_vertices(mp.path[0], mp.initial_heading_rad())
+                    inside, d = _ring_gaps([p], ring)[0]
+                    if inside or d < r:
+                        raise FieldError(
+                            where,
+                            f"{what} moving polygon '{mp.name}' at t = 0 "
+                            + (
+                                "(inside it)"
+                                if inside
+                                else f"(distance {_num(d)} < radius {_num(r)})"
+                            ),
+                        )
                 for mob in self.moving_obstacles:
                     d = math.dist(p, mob.vertices[0])
                     if d < r + mob.radius:
