@@ -132,7 +132,9 @@ def cmd_run(args: argparse.Namespace) -> int:
     # replaces `out` as a whole once every file is written (see fuzzynav.runlog).
     with run_folder(out, overwrite=args.overwrite, field="--out", option="--overwrite") as folder:
         make_controller(args.controller, config)  # bad input fails here, before compiling
-        prepare_kernels(config, args.controller, quiet=args.quiet)  # says so if it compiles
+        prepare_kernels(  # says so if it compiles
+            config, args.controller, quiet=args.quiet, pedestrians=bool(scenario.pedestrians)
+        )
         bar = ProgressBar(
             scenario.name,
             enabled=not args.quiet,
@@ -383,6 +385,7 @@ def cmd_check(args: argparse.Namespace) -> int:
         f"{args.scenario}: ok: {len(s.robots)} robots, {len(s.static_obstacles)} static, "
         f"{len(s.moving_obstacles)} moving and {len(s.polygon_obstacles)} polygon obstacles, "
         f"{s.wall_kinds().count('wall')} walls"
+        + (f", {len(s.pedestrians)} pedestrians" if s.pedestrians else "")
         + (f", {len(s.moving_polygons)} moving polygons" if s.moving_polygons else ""),
         soft_wrap=True,
     )
