@@ -313,8 +313,8 @@ def builtin_suites() -> dict[str, str]:
 
     Examples
     --------
-    >>> sorted(builtin_suites())
-    ['dev', 'smoke', 'standard', 'standard-noisy', 'standard-noisy-fix', 'tune', 'tune-plus']
+    >>> print(*sorted(builtin_suites()))
+    dev dynamic smoke standard standard-noisy standard-noisy-fix tune tune-plus
     """
     from fuzzynav.io import _builtin_files
 
