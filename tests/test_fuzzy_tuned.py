@@ -71,3 +71,19 @@ def test_the_configs_own_systems_do_not_change_fuzzy_tuned():
     assert run(scenario, other, seed=5, controller="fuzzy-tuned") == run(
         scenario, seed=5, controller="fuzzy-tuned"
     )
+
+
+def test_the_packaged_systems_are_the_tune_runs_output():
+    """``examples/tuned/fuzzy`` holds what ``fuzzynav tune --out`` wrote; the packaged
+    systems are those, renamed (scripts/package_tuned.py), bit for bit."""
+    from pathlib import Path
+
+    from fuzzynav.io import load_config
+
+    folder = Path(__file__).resolve().parents[1] / "examples" / "tuned" / "fuzzy"
+    config = load_config(folder / "fuzzy-tuned.yaml")
+    for role, packaged in TUNED_SYSTEMS.items():
+        written = load_system(getattr(config.navigator, role))
+        assert dataclasses.replace(written, name=packaged, description="") == (
+            dataclasses.replace(load_system(packaged), description="")
+        )
