@@ -8,7 +8,9 @@ names.
 from __future__ import annotations
 
 import argparse
+import signal
 import sys
+import threading
 import time
 from collections.abc import Callable
 from typing import Any
@@ -95,3 +97,33 @@ def int_at_least(minimum: int) -> Callable[[str], int]:
         return value
 
     return parse
+
+
+class Interrupt:
+    """Ctrl-C as a request to stop, for the long commands (``bench``, ``tune``).
+
+    While active (in the main thread only; elsewhere it does nothing), the first SIGINT
+    sets ``flag``, which the command's loop polls to stop cleanly with what is finished
+    kept; a second SIGINT raises :class:`KeyboardInterrupt`. The previous handler is put
+    back on exit.
+    """
+
+    def __init__(self) -> None:
+        self.flag = threading.Event()
+        self._previous: Any = None
+        self._installed = False
+
+    def _handler(self, signum: int, frame: Any) -> None:
+        if self.flag.is_set():
+            raise KeyboardInterrupt
+        self.flag.set()
+
+    def __enter__(self) -> Interrupt:
+        if threading.current_thread() is threading.main_thread():
+            self._previous = signal.signal(signal.SIGINT, self._handler)
+            self._installed = True
+        return self
+
+    def __exit__(self, *exc: object) -> None:
+        if self._installed:
+            signal.signal(signal.SIGINT, self._previous)

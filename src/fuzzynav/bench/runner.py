@@ -49,6 +49,7 @@ from typing import TYPE_CHECKING, Any
 
 from fuzzynav.bench.store import Result, Store
 from fuzzynav.bench.suite import SCENARIO_FAMILY, Task
+from fuzzynav.console import Interrupt
 from fuzzynav.errors import InputError
 
 if TYPE_CHECKING:
@@ -477,30 +478,6 @@ class BenchSummary:
     backend: str = ""
 
 
-class _Interrupt:
-    """While active (main thread only), the first SIGINT sets a flag; the second raises."""
-
-    def __init__(self) -> None:
-        self.flag = threading.Event()
-        self._previous: Any = None
-        self._installed = False
-
-    def _handler(self, signum: int, frame: Any) -> None:
-        if self.flag.is_set():
-            raise KeyboardInterrupt
-        self.flag.set()
-
-    def __enter__(self) -> _Interrupt:
-        if threading.current_thread() is threading.main_thread():
-            self._previous = signal.signal(signal.SIGINT, self._handler)
-            self._installed = True
-        return self
-
-    def __exit__(self, *exc: object) -> None:
-        if self._installed:
-            signal.signal(signal.SIGINT, self._previous)
-
-
 def _is_killed_worker(exc: BaseException) -> bool:
     """Dask gave up on a task that killed the workers it ran on."""
     return type(exc).__name__ == "KilledWorker"
@@ -582,7 +559,7 @@ def run_bench(
     suspects: deque[Task] = deque()  # running when a worker died: rerun one at a time
     executor: Executor | None = None
     try:
-        with _Interrupt() as interrupt:
+        with Interrupt() as interrupt:
             executor = backend.make()
             while todo or suspects or in_flight:
                 assert executor is not None

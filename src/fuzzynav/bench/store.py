@@ -33,7 +33,7 @@ from typing import Any
 
 from fuzzynav.errors import InputError
 
-__all__ = ["RUN_COLUMNS", "STATUSES", "Result", "Store", "open_store"]
+__all__ = ["RUN_COLUMNS", "STATUSES", "Result", "Store", "connect_database", "open_store"]
 
 #: The fixed leading columns of ``runs`` and their SQLite types.
 RUN_COLUMNS: dict[str, str] = {
@@ -275,6 +275,33 @@ def _create_or_extend(
             conn.execute(f"ALTER TABLE {_quote(table)} ADD COLUMN {_quote(col)} {plain}")
 
 
+def connect_database(path: str | os.PathLike[str]) -> sqlite3.Connection:
+    """A connection to the SQLite file ``path`` as every results database of fuzzynav
+    uses it (``bench``'s and ``tune``'s): autocommit (transactions are explicit), WAL
+    journal, full sync, a 60 s busy timeout.
+
+    Raises
+    ------
+    InputError
+        ``path`` is a folder, or its folder does not exist (field ``--db``).
+    sqlite3.Error
+        SQLite cannot open it; the caller says what it wanted it for.
+    """
+    p, shown = Path(path), os.fspath(path)
+    if p.is_dir():
+        raise InputError(shown, "--db", "is a folder, not a database file")
+    if not p.parent.is_dir():
+        raise InputError(shown, "--db", f"the folder {p.parent} does not exist")
+    conn = sqlite3.connect(p, timeout=60.0, isolation_level=None)
+    try:
+        conn.execute("PRAGMA journal_mode=WAL")
+        conn.execute("PRAGMA synchronous=FULL")
+    except sqlite3.Error:
+        conn.close()
+        raise
+    return conn
+
+
 def open_store(
     path: str | os.PathLike[str],
     *,
@@ -312,15 +339,9 @@ def open_store(
     _check_types(robot_metrics, list(_ROBOT_KEY_COLUMNS), "ROBOT_METRICS")
     p = Path(path)
     shown = os.fspath(path)
-    if p.is_dir():
-        raise InputError(shown, "--db", "is a folder, not a database file")
-    if not p.parent.is_dir():
-        raise InputError(shown, "--db", f"the folder {p.parent} does not exist")
     conn = None
     try:
-        conn = sqlite3.connect(p, timeout=60.0, isolation_level=None)
-        conn.execute("PRAGMA journal_mode=WAL")
-        conn.execute("PRAGMA synchronous=FULL")
+        conn = connect_database(p)
         conn.execute("BEGIN IMMEDIATE")
         _create_or_extend(conn, "runs", {**RUN_COLUMNS, **run_metrics}, "")
         _create_or_extend(

@@ -937,5 +937,9 @@ def _make_tuned_navigator(config: Config) -> PaperNavigator:
     """The paper's navigator with the tuned membership functions (``oa_flc_tuned``,
     ``to_flc_tuned``); the configuration's own ``navigator.oa_flc``/``to_flc`` are not
     used (``fuzzy`` with ``--config`` naming files is the way to run other systems)."""
+    from fuzzynav.controllers.base import configured_system
+
     nav = config.navigator.model_copy(update=TUNED_SYSTEMS)
-    return _make_paper_navigator(config.model_copy(update={"navigator": nav}))
+    tuned = config.model_copy(update={"navigator": nav})
+    oa, to = (configured_system(tuned, field) for field in ("oa_flc", "to_flc"))
+    return PaperNavigator(tuned, oa, to)

@@ -29,7 +29,6 @@ stops the workers (:attr:`TuneSummary.interrupted`); a second SIGINT raises
 from __future__ import annotations
 
 import os
-import signal
 import threading
 import time
 from collections.abc import Callable, Sequence
@@ -37,6 +36,7 @@ from concurrent.futures import FIRST_COMPLETED, Executor, Future, wait
 from dataclasses import dataclass, field
 from typing import Any
 
+from fuzzynav.console import Interrupt
 from fuzzynav.errors import InputError
 from fuzzynav.tune.objective import World, evaluate, summarize
 from fuzzynav.tune.search import Search
@@ -45,7 +45,6 @@ from fuzzynav.tune.store import StoredEvaluation, TuneStore, x_bytes
 
 __all__ = [
     "DASK_CONNECT_TIMEOUT",
-    "Interrupt",
     "TuneError",
     "TuneSummary",
     "Workers",
@@ -185,31 +184,6 @@ class Workers:
                 ex.shutdown(wait=not kill)
         self._close()
         self._close = lambda: None
-
-
-class Interrupt:
-    """While active (main thread only), the first SIGINT sets ``flag``; the second
-    raises :class:`KeyboardInterrupt`."""
-
-    def __init__(self) -> None:
-        self.flag = threading.Event()
-        self._previous: Any = None
-        self._installed = False
-
-    def _handler(self, signum: int, frame: Any) -> None:
-        if self.flag.is_set():
-            raise KeyboardInterrupt
-        self.flag.set()
-
-    def __enter__(self) -> Interrupt:
-        if threading.current_thread() is threading.main_thread():
-            self._previous = signal.signal(signal.SIGINT, self._handler)
-            self._installed = True
-        return self
-
-    def __exit__(self, *exc: object) -> None:
-        if self._installed:
-            signal.signal(signal.SIGINT, self._previous)
 
 
 @dataclass

@@ -239,17 +239,13 @@ def open_tune_store(path: str | os.PathLike[str]) -> TuneStore:
         The file cannot be opened, its folder does not exist, or it is not a tune
         database (field ``--db``).
     """
+    from fuzzynav.bench.store import connect_database
+
     p = Path(path)
     shown = os.fspath(path)
-    if p.is_dir():
-        raise InputError(shown, "--db", "is a folder, not a database file")
-    if not p.parent.is_dir():
-        raise InputError(shown, "--db", f"the folder {p.parent} does not exist")
     conn = None
     try:
-        conn = sqlite3.connect(p, timeout=60.0, isolation_level=None)
-        conn.execute("PRAGMA journal_mode=WAL")
-        conn.execute("PRAGMA synchronous=FULL")
+        conn = connect_database(p)
         tables = {r[0] for r in conn.execute("SELECT name FROM sqlite_master WHERE type='table'")}
         if tables and "evaluations" not in tables:
             raise sqlite3.DatabaseError(
