@@ -219,7 +219,11 @@ def test_packaged_suites():
         tasks = expand(s, planners=usable)  # families and parameter names all valid
         assert len({t.key for t in tasks}) == len(tasks)
     assert {e.family for e in smoke.spec.families} == set(family_names())
-    assert {e.family for e in standard.spec.families} == set(family_names())
+    # every family is benchmarked: in standard, or (the dynamic worlds of issue 13) in dynamic
+    dynamic = load_suite("dynamic")
+    benchmarked = {e.family for s in (standard, dynamic) for e in s.spec.families}
+    assert benchmarked == set(family_names())
+    assert set(dynamic.spec.planners) >= SEVEN  # with every planner
     assert len(standard.spec.seed_list()) >= 10
     (random,) = [e for e in standard.spec.families if e.family == "random"]
     assert len(random.grid["density"]) >= 3

@@ -1,7 +1,7 @@
 name: smoke
 description: |
   Quick check of the whole benchmark: every family once, small, 3 seeds, all planners.
-  Small layouts (2-4 robots), 147 runs: a few minutes at most on 2 cores.
+  Small layouts (2-4 robots), 189 runs: a few minutes at most on 2 cores.
 config: default
 seeds: 3
 planners: [fuzzy, apf, vfh, dwa, orca, orca-oracle, goal]
@@ -21,3 +21,7 @@ families:
     grid: {n: [2]}
   - family: crossing
     grid: {streams: [2], per_stream: [2]}
+  - family: moving-polygons
+    grid: {n: [3], k: [2]}
+  - family: crowd
+    grid: {n: [3], k: [6]}
