@@ -170,6 +170,23 @@ class CrowdModel:
             constants=ForceConstants.from_spec(scenario.social_force),
         )
 
+    @classmethod
+    def none(cls) -> CrowdModel:
+        """No pedestrians (P = 0), with the default constants: the crowd of a world
+        without pedestrians."""
+        return cls(
+            names=(),
+            start=np.zeros((0, 2)),
+            goals=np.zeros((0, 1, 2)),
+            n_goals=np.zeros(0, dtype=np.int64),
+            radius=np.zeros(0),
+            preferred_speed=np.zeros(0),
+            max_speed=np.zeros(0),
+            sees_robots=np.zeros(0, dtype=bool),
+            respawn=np.zeros(0, dtype=bool),
+            constants=ForceConstants.from_spec(SocialForceSpec()),
+        )
+
     @property
     def n(self) -> int:
         """Number of pedestrians P."""

@@ -7,7 +7,7 @@ pedestrians present at that tick (in scenario order; :mod:`fuzzynav.crowd`).
 
 from __future__ import annotations
 
-from dataclasses import dataclass, replace
+from dataclasses import dataclass, field, replace
 
 import numpy as np
 from numpy.typing import NDArray
@@ -38,7 +38,7 @@ class Layout:
     wall_names, wall_kinds : (W,) name and kind of every wall segment, in the order
         of ``Scenario.all_walls()``: kind "wall" for walls and arena sides, "polygon"
         for the edges of polygon obstacles (named after their polygon)
-    crowd : the pedestrians' model (P = 0 without pedestrians); their bodies, of kind
+    crowd : the pedestrians' model (default: none, P = 0); their bodies, of kind
         "pedestrian", follow the N + S + M disks when present
     polygons : the moving polygons' motion (none: ``None``); their edges are not in
         ``walls_a``/``walls_b`` but added tick by tick (:meth:`at`)
@@ -56,7 +56,7 @@ class Layout:
     wall_names: tuple[str, ...]
     wall_kinds: tuple[str, ...]
     motion: PolylineMotion
-    crowd: CrowdModel
+    crowd: CrowdModel = field(default_factory=CrowdModel.none)
     polygons: PolygonMotion | None = None
 
     @classmethod
