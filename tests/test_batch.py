@@ -224,3 +224,21 @@ def test_why_fuzzy_plus_is_not_batchable():
     assert batch[0].extras.keys() == alone.extras.keys()
     np.testing.assert_array_equal(batch[0].pose, alone.pose)
     np.testing.assert_array_equal(batch[0].extras["tracks"], alone.extras["tracks"])
+
+
+def test_unbatchable_reason_names_what_a_batch_cannot_step():
+    from fuzzynav.io import load_config
+    from fuzzynav.sim.batch import BatchSimulator, unbatchable_reason
+
+    plain = generate("random", 3)
+    assert unbatchable_reason(plain) is None
+    crowd, polys = generate("crowd", 3, n=2, k=4), generate("moving-polygons", 3, n=2, k=1)
+    assert unbatchable_reason(crowd).startswith("pedestrians:")
+    assert unbatchable_reason(polys).startswith("moving_polygons:")
+    cont = load_config("continuous")
+    assert unbatchable_reason(plain, cont).startswith("config.collisions.continuous:")
+    # the batch raises exactly that, naming the world
+    with pytest.raises(ValueError, match=r"^scenarios\[1\]: pedestrians:"):
+        BatchSimulator([plain, crowd])
+    with pytest.raises(ValueError, match=r"^config\.collisions\.continuous:"):
+        BatchSimulator([plain], cont)

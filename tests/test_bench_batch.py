@@ -254,3 +254,38 @@ def test_batched_on_dask_gives_the_rows_of_the_one_by_one_pool(tmp_path: Path):
     assert untimed(pool_db) == untimed(dask_db)
     finished = {row["finished_at"] for row in table(dask_db, "runs").values()}
     assert len(finished) < len(table(dask_db, "runs"))  # rows of one batch share it
+
+
+def test_worlds_a_batch_cannot_step_run_alone_inside_the_unit():
+    """Crowd and moving-polygon worlds (pedestrians, moving polygons) in a batch of fuzzy
+    tasks: each gets its one-by-one row, and the others are still batched together."""
+    from fuzzynav.bench.runner import _scenario
+    from fuzzynav.sim.batch import unbatchable_reason
+
+    data = {
+        "name": "t",
+        "seeds": 2,
+        "planners": ["fuzzy"],
+        "families": [
+            {"family": "circle", "grid": {"n": [2]}},
+            {"family": "crowd", "grid": {"n": [2], "k": [4]}},
+            {"family": "moving-polygons", "grid": {"n": [2], "k": [1]}},
+        ],
+    }
+    tasks = expand(suite_from_dict(data))
+    alone = [t for t in tasks if unbatchable_reason(_scenario(t), t.config) is not None]
+    assert {t.family for t in alone} == {"crowd", "moving-polygons"}
+    got = run_task_batch(tasks)
+    assert [r.key for r in got] == [t.key for t in tasks]
+    for task, res in zip(tasks, got, strict=True):
+        assert res.status == "ok", res.run["error"]
+        assert _rows(res) == _rows(run_task(task)), task.describe()
+    batched = [r for r, t in zip(got, tasks, strict=True) if t not in alone]
+    assert len(batched) == 2 and len({r.run["finished_at"] for r in batched}) == 1
+
+
+def test_a_continuous_config_makes_every_task_its_own_unit():
+    tasks = _circle_tasks(config="continuous")
+    assert all(t.config.collisions.continuous for t in tasks)
+    assert work_units(tasks, 50) == [[t] for t in tasks]
+    assert len(work_units(_circle_tasks(), 50)) == 1  # the default config: one batch

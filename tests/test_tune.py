@@ -218,6 +218,23 @@ def test_evaluate_batched_equals_each_world_run_alone(tmp_path):
     ]
 
 
+def test_evaluate_runs_worlds_a_batch_cannot_step_one_by_one():
+    """A crowd world among the training worlds of ``fuzzy``, or the continuous
+    configuration: each world is run alone, with the outcome of ``run()``."""
+    from fuzzynav.families import generate
+    from fuzzynav.io import load_config
+
+    worlds = [
+        World("circle", '{"n":2}', 1000, generate("circle", 1000, n=2)),
+        World("crowd", '{"k":4,"n":2}', 1001, generate("crowd", 1001, n=2, k=4)),
+    ]
+    for cfg in (Config(), load_config("continuous")):
+        cand = Candidate("fuzzy", cfg, untuned())
+        assert evaluate(cand, worlds) == [
+            world_outcome(run(w.scenario, cfg, seed=w.seed, controller="fuzzy")) for w in worlds
+        ]
+
+
 # -- the search -----------------------------------------------------------------------------
 
 

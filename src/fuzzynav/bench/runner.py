@@ -233,7 +233,9 @@ def run_task_batch(tasks: Sequence[Task]) -> list[Result]:
     trajectory, hence its metrics, equals what :func:`run_task` computes for it alone.
     What cannot be done in the batch is left to :func:`run_task`:
 
-    - a task whose scenario cannot be built gets its :func:`run_task` row at once;
+    - a task whose scenario cannot be built gets its :func:`run_task` row at once, and so
+      does one whose world a batch cannot step (:func:`fuzzynav.sim.batch.unbatchable_reason`:
+      pedestrians, moving polygons);
     - if the batch fails (an exception anywhere in it) or runs longer than the smallest
       ``wall_time_limit`` of its tasks (a batch that ends within that time has simulated
       each of its worlds within it), the batch is abandoned and its tasks are *left out*
@@ -270,12 +272,19 @@ def run_task_batch(tasks: Sequence[Task]) -> list[Result]:
     by_key: dict[str, Result] = {}
     members: list[Task] = []
     worlds: list[Scenario] = []
+    from fuzzynav.sim.batch import unbatchable_reason
+
     for task in tasks:
         try:
-            worlds.append(_scenario(task))
-            members.append(task)
+            world = _scenario(task)
         except Exception:
             by_key[task.key] = run_task(task)
+            continue
+        if unbatchable_reason(world, task.config) is not None:
+            by_key[task.key] = run_task(task)  # pedestrians, moving polygons: alone
+            continue
+        worlds.append(world)
+        members.append(task)
     if len(members) == 1:
         by_key[members[0].key] = run_task(members[0])
     elif members:
@@ -322,7 +331,7 @@ def work_units(tasks: Sequence[Task], batch: int) -> list[list[Task]]:
     units: list[list[Task]] = []
     filling: dict[tuple[str, str], list[Task]] = {}
     for task in tasks:
-        if batch <= 1 or not is_batchable(task.planner):
+        if batch <= 1 or not is_batchable(task.planner) or task.config.collisions.continuous:
             units.append([task])
             continue
         group = filling.setdefault((task.planner, task.config_hash), [])

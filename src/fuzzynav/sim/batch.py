@@ -60,7 +60,7 @@ from fuzzynav.spatial import check_bodies, noiseless_readings
 from fuzzynav.trajectory import Trajectory
 from fuzzynav.world import Layout
 
-__all__ = ["BatchSimulator", "run_batch"]
+__all__ = ["BatchSimulator", "run_batch", "unbatchable_reason"]
 
 FloatArray = NDArray[np.float64]
 IntArray = NDArray[np.int64]
@@ -195,6 +195,36 @@ def _cat(parts: Sequence[np.ndarray], shape: tuple[int, ...]) -> FloatArray:
     return np.ascontiguousarray(np.concatenate([p.reshape(-1, *shape) for p in parts]))
 
 
+def unbatchable_reason(scenario: Scenario, config: Config | None = None) -> str | None:
+    """Why ``scenario`` cannot be a world of a :class:`BatchSimulator` under ``config``,
+    or None if it can: the message (starting with the field) that the batch raises.
+
+    A batch steps disks on fixed paths and checks collisions at the ticks; it leaves
+    to :class:`~fuzzynav.sim.Simulator` (one world at a time) continuous collision
+    checking (``config.collisions.continuous``), pedestrians (their social force depends
+    on the world's state) and moving polygons. ``fuzzynav bench --batch`` and
+    ``fuzzynav tune`` run such worlds one by one.
+    """
+    cfg = config if config is not None else Config()
+    if cfg.collisions.continuous:
+        return (
+            "config.collisions.continuous: the batched worlds check collisions at the "
+            "ticks only; run continuous checking with fuzzynav.sim.Simulator (run())"
+        )
+    if scenario.pedestrians:
+        return (
+            "pedestrians: a batch does not step pedestrians (their social force depends "
+            "on the world's state); run this world alone (fuzzynav.simulate.run or "
+            "sim.Simulator)"
+        )
+    if scenario.moving_polygons:
+        return (
+            "moving_polygons: the batched worlds do not move polygons; run this scenario "
+            "with fuzzynav.sim.Simulator (run())"
+        )
+    return None
+
+
 class BatchSimulator:
     """W independent worlds stepped together: one observation and one command array over
     the robots of all worlds.
@@ -241,26 +271,15 @@ class BatchSimulator:
         self.config = cfg
         self.dt = cfg.dt
         self.log_every = log_every
-        if cfg.collisions.continuous:
-            raise ValueError(
-                "config.collisions.continuous: the batched worlds check collisions at the "
-                "ticks only; run continuous checking with fuzzynav.sim.Simulator (run())"
-            )
         for w, sc in enumerate(self.scenarios):
-            if sc.pedestrians:
+            reason = unbatchable_reason(sc, cfg)
+            if reason is not None:
                 raise ValueError(
-                    f"scenarios[{w}]: pedestrians: a batch does not step pedestrians "
-                    "(their social force depends on the world's state); run this world "
-                    "alone (fuzzynav.simulate.run or sim.Simulator)"
+                    reason if reason.startswith("config") else f"scenarios[{w}]: {reason}"
                 )
             problem = run_size_problem(sc, cfg, log_every)
             if problem is not None:
                 raise ValueError(f"scenarios[{w}]: time_limit: {problem}")
-            if sc.moving_polygons:
-                raise ValueError(
-                    f"scenarios[{w}]: moving_polygons: the batched worlds do not move "
-                    "polygons; run this scenario with fuzzynav.sim.Simulator (run())"
-                )
         self.layouts = [Layout.from_scenario(sc, cfg.robot.v_max) for sc in self.scenarios]
         lays = self.layouts
         self.n_worlds = len(lays)

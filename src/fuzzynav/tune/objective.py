@@ -218,10 +218,13 @@ def build_controller(candidate: Candidate) -> Controller:
 
 def run_worlds(candidate: Candidate, worlds: Sequence[World]) -> list[Trajectory]:
     """Outcome-only trajectories (``log_every=0``) of the candidate on every world, in
-    order: one batch for ``fuzzy``, one run per world otherwise (module docstring)."""
-    if candidate.controller == "fuzzy" and len(worlds) > 1:
-        from fuzzynav.sim.batch import BatchSimulator
+    order: one batch for ``fuzzy``, one run per world otherwise (module docstring), and
+    also for ``fuzzy`` when a world cannot be batched (pedestrians, moving polygons,
+    continuous collision checking: :func:`fuzzynav.sim.batch.unbatchable_reason`)."""
+    from fuzzynav.sim.batch import BatchSimulator, unbatchable_reason
 
+    batchable = all(unbatchable_reason(w.scenario, candidate.config) is None for w in worlds)
+    if candidate.controller == "fuzzy" and len(worlds) > 1 and batchable:
         sim = BatchSimulator([w.scenario for w in worlds], candidate.config, log_every=0)
         obs = sim.reset([w.seed for w in worlds])
         ctrl = build_controller(candidate)
