@@ -23,7 +23,7 @@ them and the simulator adds their edges tick by tick.
 from __future__ import annotations
 
 import math
-from collections.abc import Iterator
+from collections.abc import Iterator, Sequence
 from typing import Annotated, Any, Literal
 
 from pydantic import (
@@ -167,6 +167,28 @@ class StaticObstacleSpec(_Frozen):
     radius: Radius = Field(description="radius [units]")
 
 
+def _check_path(
+    points: Sequence[Point], speeds: Sequence[float], n_segments: int, field: str, segment: str
+) -> None:
+    """A moving body's path ``points`` (field ``field``) and its ``speeds``: one speed or
+    one per segment, and no segment of zero length (the closing one of a loop included)."""
+    noun = "vertices" if field == "vertices" else "waypoints"
+    if len(speeds) not in (1, n_segments):
+        raise FieldError(
+            "speeds",
+            f"needs 1 value or one per {segment} ({n_segments} for {len(points)} {noun}), "
+            f"got {len(speeds)}",
+        )
+    n = len(points)
+    closing = [(n - 1, 0)] if n > 2 else []
+    for i, j in [(k, k + 1) for k in range(n - 1)] + closing:
+        if points[i] == points[j]:
+            raise FieldError(
+                f"{field}[{j}]",
+                f"equals {field}[{i}] {list(points[i])}: a segment of zero length",
+            )
+
+
 class MovingObstacleSpec(_Frozen):
     """A disk that follows a closed polyline forever (SPEC §8).
 
@@ -190,20 +212,7 @@ class MovingObstacleSpec(_Frozen):
 
     @model_validator(mode="after")
     def _check_speeds(self) -> MovingObstacleSpec:
-        if len(self.speeds) not in (1, self.n_segments):
-            raise FieldError(
-                "speeds",
-                f"needs 1 value or one per segment ({self.n_segments} for "
-                f"{len(self.vertices)} vertices), got {len(self.speeds)}",
-            )
-        n = len(self.vertices)
-        closing = [(n - 1, 0)] if n > 2 else []
-        for i, j in [(k, k + 1) for k in range(n - 1)] + closing:
-            if self.vertices[i] == self.vertices[j]:
-                raise FieldError(
-                    f"vertices[{j}]",
-                    f"equals vertices[{i}] {list(self.vertices[i])}: a segment of zero length",
-                )
+        _check_path(self.vertices, self.speeds, self.n_segments, "vertices", "segment")
         return self
 
     def segment_speeds(self) -> list[float]:
@@ -491,20 +500,7 @@ class MovingPolygonSpec(_Frozen):
         problem = _simplicity_problem(v)
         if problem is not None:
             raise FieldError("vertices", problem)
-        if len(self.speeds) not in (1, self.n_segments):
-            raise FieldError(
-                "speeds",
-                f"needs 1 value or one per path segment ({self.n_segments} for "
-                f"{len(self.path)} waypoints), got {len(self.speeds)}",
-            )
-        m = len(self.path)
-        closing = [(m - 1, 0)] if m > 2 else []
-        for i, j in [(k, k + 1) for k in range(m - 1)] + closing:
-            if self.path[i] == self.path[j]:
-                raise FieldError(
-                    f"path[{j}]",
-                    f"equals path[{i}] {list(self.path[i])}: a segment of zero length",
-                )
+        _check_path(self.path, self.speeds, self.n_segments, "path", "path segment")
         if self.follows_path and self.angular_speed is not None:
             raise FieldError(
                 "angular_speed",
