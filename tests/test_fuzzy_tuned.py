@@ -67,10 +67,11 @@ def test_fuzzy_tuned_runs_as_fuzzy_with_the_tuned_files(family, seed):
 
 def test_the_configs_own_systems_do_not_change_fuzzy_tuned():
     scenario = generate("circle", 5)
-    other = Config(navigator=NavigatorParams(oa_flc="oa_flc", to_flc="to_flc", D_safe=15.0))
-    assert run(scenario, other, seed=5, controller="fuzzy-tuned") == run(
-        scenario, seed=5, controller="fuzzy-tuned"
-    )
+    # a config naming other systems: it changes what fuzzy runs, not what fuzzy-tuned runs
+    other = Config(navigator=NavigatorParams(oa_flc="oa_flc_tuned", to_flc="to_flc"))
+    tuned = run(scenario, seed=5, controller="fuzzy-tuned")
+    assert np.array_equal(run(scenario, other, seed=5, controller="fuzzy-tuned").pose, tuned.pose)
+    assert not np.array_equal(run(scenario, other, seed=5, controller="fuzzy").pose, tuned.pose)
 
 
 def test_the_packaged_systems_are_the_tune_runs_output():

@@ -64,6 +64,7 @@ __all__ = [
     "BenchError",
     "BenchSummary",
     "WallTimeExceeded",
+    "connect_dask",
     "error_result",
     "local_executor",
     "run_bench",
@@ -423,7 +424,16 @@ class _Backend:
     close: Callable[[], None] = lambda: None
 
 
-def _dask_backend(address: str) -> _Backend:
+def connect_dask(address: str) -> Any:
+    """A ``distributed.Client`` of the Dask scheduler at ``address`` (``bench`` and
+    ``tune``'s ``--scheduler``), not made the default client.
+
+    Raises
+    ------
+    InputError
+        Dask's distributed scheduler is not installed, or the scheduler cannot be reached
+        within :data:`DASK_CONNECT_TIMEOUT` (field ``--scheduler``).
+    """
     try:
         from distributed import Client
     except ImportError:
@@ -434,11 +444,15 @@ def _dask_backend(address: str) -> _Backend:
             "pip install 'fuzzynav[dask]'",
         ) from None
     try:
-        client = Client(address, timeout=DASK_CONNECT_TIMEOUT, set_as_default=False)
+        return Client(address, timeout=DASK_CONNECT_TIMEOUT, set_as_default=False)
     except (OSError, TimeoutError, ValueError, TypeError) as exc:  # TypeError: tls:// unset
         raise InputError(
             address, "--scheduler", f"cannot connect to the Dask scheduler: {exc}"
         ) from None
+
+
+def _dask_backend(address: str) -> _Backend:
+    client = connect_dask(address)
     threads = sum(client.nthreads().values())
     return _Backend(
         make=lambda: client.get_executor(pure=False),

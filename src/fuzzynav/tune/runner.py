@@ -37,14 +37,12 @@ from dataclasses import dataclass, field
 from typing import Any
 
 from fuzzynav.console import Interrupt
-from fuzzynav.errors import InputError
 from fuzzynav.tune.objective import World, evaluate, summarize
 from fuzzynav.tune.search import Search
 from fuzzynav.tune.space import Candidate, SearchSpace
 from fuzzynav.tune.store import StoredEvaluation, TuneStore, x_bytes
 
 __all__ = [
-    "DASK_CONNECT_TIMEOUT",
     "TuneError",
     "TuneSummary",
     "Workers",
@@ -55,7 +53,6 @@ __all__ = [
 ]
 
 #: How long to try to reach a Dask scheduler [s].
-DASK_CONNECT_TIMEOUT = 20.0
 
 _POLL = 0.2
 
@@ -143,21 +140,9 @@ class Workers:
         return self._executor
 
     def _dask(self, address: str) -> Executor:
-        try:
-            from distributed import Client
-        except ImportError:
-            raise InputError(
-                None,
-                "--scheduler",
-                "needs Dask's distributed scheduler, which is not installed; "
-                "pip install 'fuzzynav[dask]'",
-            ) from None
-        try:
-            client = Client(address, timeout=DASK_CONNECT_TIMEOUT, set_as_default=False)
-        except (OSError, TimeoutError, ValueError, TypeError) as exc:
-            raise InputError(
-                address, "--scheduler", f"cannot connect to the Dask scheduler: {exc}"
-            ) from None
+        from fuzzynav.bench.runner import connect_dask
+
+        client = connect_dask(address)
         threads = sum(client.nthreads().values())
         self.n = max(1, threads)  # the window of submitted evaluations follows the cluster
         self.name = f"Dask scheduler {address} ({threads} threads)"
